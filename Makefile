@@ -1,0 +1,49 @@
+# Hooke: the one entry point. `make demo` reruns the paper's tables here; `make test` runs every test.
+SHELL := /bin/bash
+CARGO ?= cargo
+export PATH := $(HOME)/.cargo/bin:$(PATH)
+HOOKE := target/release/hooke
+
+.PHONY: all setup build demo bench test test-fast lint android ios clean
+
+all: build
+
+# Toolchain pieces the build needs (Rust comes from rustup; nothing else is needed yet).
+setup:
+	@command -v $(CARGO) >/dev/null || { echo "cargo not found: install Rust with rustup (https://rustup.rs)"; exit 1; }
+	@rustup component list --installed 2>/dev/null | grep -q rustfmt || rustup component add rustfmt clippy
+	@echo "setup: ok ($$($(CARGO) --version))"
+
+build: setup
+	$(CARGO) build --release --workspace
+
+# The paper's Tables 1 and 3 rerun on this machine, beside the paper's Nexus 7 numbers.
+demo: build
+	@echo "== $$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $$(nproc) cores =="
+	$(HOOKE) paper --table 1
+	$(HOOKE) paper --table 3
+
+# The benchmark figures published in the README.
+bench: build
+	bash scripts/bench.sh
+
+lint: setup
+	$(CARGO) fmt --all -- --check
+	$(CARGO) clippy --release --workspace --all-targets -- -D warnings
+
+# Every test: formatting, lints, unit/integration tests (release: the 1,000-step checks are real).
+test: lint
+	RUST_BACKTRACE=0 $(CARGO) test --release --workspace
+
+# Quick iteration: the core's tests only.
+test-fast:
+	$(CARGO) test --release -p hooke
+
+android:
+	@echo "make android: the Android app is not built yet (issue 7); it needs the Android SDK/NDK and cargo-ndk."; exit 2
+
+ios:
+	@echo "make ios: the iOS app is not built yet (issue 8); it needs macOS with Xcode."; exit 2
+
+clean:
+	$(CARGO) clean

@@ -1,0 +1,212 @@
+//! The CPU backends: `serial` (the calling thread) and `threads` (a rayon pool).
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
+use rayon::prelude::*;
+
+use crate::backend::{Backend, Block, Pass, PhaseTimes, Update};
+use crate::force::list::{ListEval, ListMode};
+use crate::force::stencil::Stencil;
+use crate::model::{SpringList, Springs};
+use crate::{Model, Real, Vec3s};
+
+/// How a set of independent tasks is run.
+pub(crate) enum Exec {
+    Serial,
+    Pool { pool: rayon::ThreadPool, threads: usize },
+}
+
+impl Exec {
+    pub(crate) fn workers(&self) -> usize {
+        match self {
+            Exec::Serial => 1,
+            Exec::Pool { threads, .. } => *threads,
+        }
+    }
+
+    /// Runs `f(0..tasks)`; tasks may run concurrently on the pool.
+    pub(crate) fn run(&self, tasks: usize, f: &(dyn Fn(usize) + Sync)) {
+        match self {
+            Exec::Pool { pool, .. } if tasks > 1 => pool.install(|| (0..tasks).into_par_iter().for_each(f)),
+            _ => (0..tasks).for_each(f),
+        }
+    }
+}
+
+/// The memory layout the force evaluation uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Layout {
+    /// Row-by-row stencil for regular grids, each spring once, no index arrays.
+    Stencil,
+    /// Each spring once into a per-spring buffer, then a per-node gather (CSR).
+    Pairs,
+    /// Per-node gather evaluating each incident spring (each spring twice), no buffer.
+    Gather,
+}
+
+impl Layout {
+    pub const ALL: [Layout; 3] = [Layout::Stencil, Layout::Pairs, Layout::Gather];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Layout::Stencil => "stencil",
+            Layout::Pairs => "pairs",
+            Layout::Gather => "gather",
+        }
+    }
+
+    /// The measured-fastest layout for a model's springs (README, "Layouts").
+    pub fn best_for<T: Real>(model: &Model<T>) -> Layout {
+        match model.springs {
+            Springs::Grid(_) => Layout::Stencil,
+            Springs::List(_) => Layout::Pairs,
+        }
+    }
+}
+
+/// Errors making a backend.
+#[derive(Debug, thiserror::Error, PartialEq, Eq)]
+pub enum BackendError {
+    #[error("--threads must be at least 1 (got {0})")]
+    ZeroThreads(usize),
+    #[error("could not start {threads} worker threads: {reason}")]
+    Pool { threads: usize, reason: String },
+    #[error("layout {layout} needs a regular grid; this model has a spring list")]
+    LayoutNeedsGrid { layout: &'static str },
+}
+
+/// The serial and threaded CPU backends (one type: they share every kernel,
+/// which is why their results are bit-identical).
+pub struct Cpu<T> {
+    exec: Exec,
+    layout: Option<Layout>,
+    stencil: Stencil<T>,
+    list: ListEval<T>,
+    /// A grid model's springs as a list, for the list layouts (keyed by model version).
+    grid_list: Option<(u64, SpringList<T>)>,
+    min_parallel: usize,
+    times: PhaseTimes,
+}
+
+impl<T: Real> Cpu<T> {
+    /// One thread: the caller's.
+    pub fn serial() -> Self {
+        Self::with_exec(Exec::Serial)
+    }
+
+    /// A pool of `threads` workers.
+    ///
+    /// # Errors
+    /// `ZeroThreads` for 0, `Pool` when the OS refuses the threads.
+    pub fn threads(threads: usize) -> Result<Self, BackendError> {
+        if threads == 0 {
+            return Err(BackendError::ZeroThreads(0));
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("hooke-worker-{i}"))
+            .build()
+            .map_err(|e| BackendError::Pool { threads, reason: e.to_string() })?;
+        Ok(Self::with_exec(Exec::Pool { pool, threads }))
+    }
+
+    fn with_exec(exec: Exec) -> Self {
+        Self {
+            exec,
+            layout: None,
+            stencil: Stencil::default(),
+            list: ListEval::default(),
+            grid_list: None,
+            min_parallel: crate::force::PAR_MIN_NODES,
+            times: PhaseTimes::default(),
+        }
+    }
+
+    /// Splits scenes across threads only from this many nodes (default
+    /// [`crate::force::PAR_MIN_NODES`]); 0 always splits, as tests of the split do.
+    pub fn with_min_parallel(mut self, nodes: usize) -> Self {
+        self.min_parallel = nodes;
+        self
+    }
+
+    /// Forces a layout instead of the fastest one for each model (for layout benchmarks).
+    pub fn with_layout(mut self, layout: Option<Layout>) -> Self {
+        self.layout = layout;
+        self
+    }
+
+    /// The layout used for `model`.
+    ///
+    /// # Errors
+    /// `LayoutNeedsGrid` when the stencil is forced on a spring list.
+    pub fn layout_for(&self, model: &Model<T>) -> Result<Layout, BackendError> {
+        let layout = self.layout.unwrap_or_else(|| Layout::best_for(model));
+        match (&model.springs, layout) {
+            (Springs::List(_), Layout::Stencil) => Err(BackendError::LayoutNeedsGrid { layout: "stencil" }),
+            _ => Ok(layout),
+        }
+    }
+}
+
+impl<T: Real> Backend<T> for Cpu<T> {
+    fn name(&self) -> &'static str {
+        match self.exec {
+            Exec::Serial => "serial",
+            Exec::Pool { .. } => "threads",
+        }
+    }
+
+    fn threads(&self) -> usize {
+        self.exec.workers()
+    }
+
+    fn eval(&mut self, model: &Model<T>, x: &Vec3s<T>, v: &Vec3s<T>, update: &Update<T>) {
+        let start = Instant::now();
+        let update_ns = AtomicU64::new(0);
+        // A forced stencil on a list model is refused when the backend is chosen; fall back here.
+        let layout = self.layout_for(model).unwrap_or(Layout::Pairs);
+        match (&model.springs, layout) {
+            (Springs::Grid(g), Layout::Stencil) => {
+                self.stencil.eval(&self.exec, model, g, x, v, update, &update_ns, self.min_parallel)
+            }
+            (springs, layout) => {
+                let mode = if layout == Layout::Gather { ListMode::Gather } else { ListMode::Pairs };
+                let list = match springs {
+                    Springs::List(l) => l,
+                    Springs::Grid(g) => {
+                        if self.grid_list.as_ref().is_none_or(|(ver, _)| *ver != model.version) {
+                            self.grid_list = Some((model.version, g.to_list()));
+                        }
+                        &self.grid_list.as_ref().expect("just set").1
+                    }
+                };
+                self.list.eval(&self.exec, mode, model, list, x, v, update, &update_ns, self.min_parallel)
+            }
+        }
+        let total = start.elapsed();
+        // Updates ran on every worker at once; count their wall share.
+        let integrate = Duration::from_nanos(update_ns.load(Ordering::Relaxed) / self.exec.workers() as u64).min(total);
+        self.times.add(PhaseTimes { force: total - integrate, integrate, evals: 1 });
+    }
+
+    fn pass(&mut self, n: usize, f: &Pass) {
+        let start = Instant::now();
+        run_pass(&self.exec, n, f, self.min_parallel);
+        self.times.add(PhaseTimes { force: Duration::ZERO, integrate: start.elapsed(), evals: 0 });
+    }
+
+    fn take_times(&mut self) -> PhaseTimes {
+        std::mem::take(&mut self.times)
+    }
+}
+
+/// Nodes per block of an element-wise pass.
+const PASS_BLOCK: usize = 8192;
+
+/// Calls `f` on blocks covering `0..n`, in parallel where worth it.
+pub(crate) fn run_pass(exec: &Exec, n: usize, f: &Pass, min_parallel: usize) {
+    let blocks = n.div_ceil(PASS_BLOCK);
+    let go = |b: usize| f(&mut Block::new(b * PASS_BLOCK..((b + 1) * PASS_BLOCK).min(n)));
+    if n < min_parallel { (0..blocks).for_each(go) } else { exec.run(blocks, &go) }
+}

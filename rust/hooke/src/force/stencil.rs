@@ -1,0 +1,297 @@
+//! The cloth stencil: six spring families of a regular grid, evaluated row by row.
+//!
+//! Row `j` computes its horizontal springs and the springs going down to rows
+//! `j+1` and `j+2`; the down springs of the two rows above are kept in rolling
+//! buffers, so each spring is evaluated once (a thread's band recomputes the
+//! two rows above it). Buffers are zero-padded so the per-node sum has no
+//! branches and vectorises; its order is fixed, so any band split gives the
+//! same bits.
+
+use std::ops::Range;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+use super::{BLOCK_NODES, accel, spring_forces_into};
+use crate::backend::{Block, Update};
+use crate::cpu::Exec;
+use crate::model::GridSprings;
+use crate::simd::multiversion;
+use crate::{Model, Real, Vec3s};
+
+/// Rolling per-row spring buffers of one band.
+#[derive(Default)]
+pub(crate) struct RowScratch<T> {
+    /// (i)-(i+1) at `[i+1]`, zero at 0 and w.
+    h: Vec3s<T>,
+    /// (i)-(i+2) at `[i+2]`, zero at 0, 1, w, w+1.
+    bh: Vec3s<T>,
+    /// (i,j)-(i,j+1) at `[i]`, by row parity.
+    v: [Vec3s<T>; 2],
+    /// (i,j)-(i+1,j+1) at `[i+1]`, by row parity.
+    d: [Vec3s<T>; 2],
+    /// (i+1,j)-(i,j+1) at `[i+1]`, by row parity.
+    a: [Vec3s<T>; 2],
+    /// (i,j)-(i,j+2) at `[i]`, by row mod 3.
+    bv: [Vec3s<T>; 3],
+    /// Accelerations of the block being filled.
+    acc: Vec3s<T>,
+    w: usize,
+}
+
+impl<T: Real> RowScratch<T> {
+    fn fit(&mut self, w: usize, block_rows: usize) {
+        if self.w == w && self.acc.len() == w * block_rows {
+            return;
+        }
+        self.w = w;
+        self.h = Vec3s::zeros(w + 1);
+        self.bh = Vec3s::zeros(w + 2);
+        self.v = [Vec3s::zeros(w), Vec3s::zeros(w)];
+        self.d = [Vec3s::zeros(w + 1), Vec3s::zeros(w + 1)];
+        self.a = [Vec3s::zeros(w + 1), Vec3s::zeros(w + 1)];
+        self.bv = [Vec3s::zeros(w), Vec3s::zeros(w), Vec3s::zeros(w)];
+        self.acc = Vec3s::zeros(w * block_rows);
+    }
+}
+
+/// The stencil evaluator: per-band scratch, reused across steps.
+#[derive(Default)]
+pub(crate) struct Stencil<T> {
+    scratch: Vec<Mutex<RowScratch<T>>>,
+}
+
+impl<T: Real> Stencil<T> {
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn eval(
+        &mut self,
+        exec: &Exec,
+        model: &Model<T>,
+        g: &GridSprings<T>,
+        x: &Vec3s<T>,
+        v: &Vec3s<T>,
+        update: &Update<T>,
+        update_ns: &AtomicU64,
+        min_parallel: usize,
+    ) {
+        let n = g.w * g.h;
+        let bands = if n < min_parallel { 1 } else { exec.workers().min(g.h) };
+        while self.scratch.len() < bands {
+            self.scratch.push(Mutex::default());
+        }
+        let block_rows = (BLOCK_NODES / g.w).max(1);
+        let scratch = &self.scratch;
+        exec.run(bands, &|band| {
+            let rows = g.h * band / bands..g.h * (band + 1) / bands;
+            let mut s = scratch[band].lock().unwrap_or_else(|e| e.into_inner());
+            s.fit(g.w, block_rows);
+            let ns = band_rows(model, g, x, v, rows, block_rows, &mut s, update);
+            update_ns.fetch_add(ns, Ordering::Relaxed);
+        });
+    }
+}
+
+fn row<T>(f: &Vec3s<T>, w: usize, j: usize, cols: Range<usize>) -> [&[T]; 3] {
+    let r = j * w + cols.start..j * w + cols.end;
+    [&f.x[r.clone()], &f.y[r.clone()], &f.z[r]]
+}
+
+fn sub<T>(f: &mut Vec3s<T>, r: Range<usize>) -> [&mut [T]; 3] {
+    [&mut f.x[r.clone()], &mut f.y[r.clone()], &mut f.z[r]]
+}
+
+fn comp<T>(f: &Vec3s<T>, c: usize) -> &[T] {
+    match c {
+        0 => &f.x,
+        1 => &f.y,
+        _ => &f.z,
+    }
+}
+
+fn zero<T: Real>(f: &mut Vec3s<T>) {
+    for c in f.components_mut() {
+        c.fill(T::ZERO);
+    }
+}
+
+multiversion! {
+    /// Runs one band of rows; returns nanoseconds spent in `update`.
+    fn band_rows_into<T: Real>(
+        model: &Model<T>,
+        g: &GridSprings<T>,
+        x: &Vec3s<T>,
+        v: &Vec3s<T>,
+        rows: Range<usize>,
+        block_rows: usize,
+        s: &mut RowScratch<T>,
+        update: &Update<T>,
+        ns: &mut u64,
+    ) => band_body
+}
+
+#[allow(clippy::too_many_arguments)]
+fn band_rows<T: Real>(
+    model: &Model<T>,
+    g: &GridSprings<T>,
+    x: &Vec3s<T>,
+    v: &Vec3s<T>,
+    rows: Range<usize>,
+    block_rows: usize,
+    s: &mut RowScratch<T>,
+    update: &Update<T>,
+) -> u64 {
+    let mut ns = 0;
+    band_rows_into(model, g, x, v, rows, block_rows, s, update, &mut ns);
+    ns
+}
+
+/// Down springs of row `j` into the slots for `j` (zero where the rows below do not exist).
+#[inline(always)]
+fn down_springs<T: Real>(
+    g: &GridSprings<T>,
+    x: &Vec3s<T>,
+    v: &Vec3s<T>,
+    s: &mut RowScratch<T>,
+    j: usize,
+    bend_only: bool,
+) {
+    let (w, h) = (g.w, g.h);
+    let (p2, p3) = (j % 2, j % 3);
+    if !bend_only {
+        if j + 1 < h {
+            let all = 0..w;
+            spring_forces_into(
+                row(x, w, j, all.clone()),
+                row(x, w, j + 1, all.clone()),
+                row(v, w, j, all.clone()),
+                row(v, w, j + 1, all.clone()),
+                g.structural,
+                sub(&mut s.v[p2], 0..w),
+            );
+            spring_forces_into(
+                row(x, w, j, 0..w - 1),
+                row(x, w, j + 1, 1..w),
+                row(v, w, j, 0..w - 1),
+                row(v, w, j + 1, 1..w),
+                g.shear,
+                sub(&mut s.d[p2], 1..w),
+            );
+            spring_forces_into(
+                row(x, w, j, 1..w),
+                row(x, w, j + 1, 0..w - 1),
+                row(v, w, j, 1..w),
+                row(v, w, j + 1, 0..w - 1),
+                g.shear,
+                sub(&mut s.a[p2], 1..w),
+            );
+        } else {
+            zero(&mut s.v[p2]);
+            zero(&mut s.d[p2]);
+            zero(&mut s.a[p2]);
+        }
+    }
+    if j + 2 < h {
+        let all = 0..w;
+        spring_forces_into(
+            row(x, w, j, all.clone()),
+            row(x, w, j + 2, all.clone()),
+            row(v, w, j, all.clone()),
+            row(v, w, j + 2, all),
+            g.bending,
+            sub(&mut s.bv[p3], 0..w),
+        );
+    } else {
+        zero(&mut s.bv[p3]);
+    }
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn band_body<T: Real>(
+    model: &Model<T>,
+    g: &GridSprings<T>,
+    x: &Vec3s<T>,
+    v: &Vec3s<T>,
+    rows: Range<usize>,
+    block_rows: usize,
+    s: &mut RowScratch<T>,
+    update: &Update<T>,
+    ns: &mut u64,
+) {
+    let w = g.w;
+    let r0 = rows.start;
+    // Prime the rolling buffers with the two rows above the band (zero above the grid).
+    if r0 >= 1 {
+        down_springs(g, x, v, s, r0 - 1, false);
+    } else {
+        zero(&mut s.v[1]);
+        zero(&mut s.d[1]);
+        zero(&mut s.a[1]);
+        zero(&mut s.bv[2]);
+    }
+    if r0 >= 2 {
+        down_springs(g, x, v, s, r0 - 2, true);
+    } else {
+        zero(&mut s.bv[(r0 + 1) % 3]);
+    }
+    let mut block_start = r0;
+    for j in rows.clone() {
+        spring_forces_into(
+            row(x, w, j, 0..w - 1),
+            row(x, w, j, 1..w),
+            row(v, w, j, 0..w - 1),
+            row(v, w, j, 1..w),
+            g.structural,
+            sub(&mut s.h, 1..w),
+        );
+        if w > 2 {
+            spring_forces_into(
+                row(x, w, j, 0..w - 2),
+                row(x, w, j, 2..w),
+                row(v, w, j, 0..w - 2),
+                row(v, w, j, 2..w),
+                g.bending,
+                sub(&mut s.bh, 2..w),
+            );
+        }
+        down_springs(g, x, v, s, j, false);
+        let (cur, prev) = (j % 2, (j + 1) % 2);
+        let (bcur, bprev) = (j % 3, (j + 1) % 3);
+        let off = (j - block_start) * w;
+        let inv_m = &model.node_inv_mass[j * w..(j + 1) * w];
+        for c in 0..3 {
+            let (hh, bh) = (comp(&s.h, c), comp(&s.bh, c));
+            let (vc, vp) = (comp(&s.v[cur], c), comp(&s.v[prev], c));
+            let (dc, dp) = (comp(&s.d[cur], c), comp(&s.d[prev], c));
+            let (ac, ap) = (comp(&s.a[cur], c), comp(&s.a[prev], c));
+            let (bc, bp) = (comp(&s.bv[bcur], c), comp(&s.bv[bprev], c));
+            let gc = model.gravity[c];
+            let out = match c {
+                0 => &mut s.acc.x,
+                1 => &mut s.acc.y,
+                _ => &mut s.acc.z,
+            };
+            let out = &mut out[off..off + w];
+            let (hh, bh, vc, vp) = (&hh[..w + 1], &bh[..w + 2], &vc[..w], &vp[..w]);
+            let (dc, dp, ac, ap) = (&dc[..w + 1], &dp[..w + 1], &ac[..w + 1], &ap[..w + 1]);
+            let (bc, bp, inv_m) = (&bc[..w], &bp[..w], &inv_m[..w]);
+            for i in 0..w {
+                let f = (hh[i + 1] - hh[i])
+                    + (bh[i + 2] - bh[i])
+                    + (vc[i] - vp[i])
+                    + (dc[i + 1] - dp[i])
+                    + (ac[i] - ap[i + 1])
+                    + (bc[i] - bp[i]);
+                out[i] = accel(inv_m[i], f, gc);
+            }
+        }
+        if j + 1 - block_start == block_rows || j + 1 == rows.end {
+            let len = (j + 1 - block_start) * w;
+            let t = Instant::now();
+            let mut block = Block::new(block_start * w..(j + 1) * w);
+            update(&mut block, s.acc.range(0..len));
+            *ns += t.elapsed().as_nanos() as u64;
+            block_start = j + 1;
+        }
+    }
+}

@@ -1,0 +1,34 @@
+//! Semi-implicit (symplectic) Euler.
+
+use super::{Finish, Integrator, IntegratorKind, advance, comp};
+use crate::backend::{Backend, Out};
+use crate::lincomb::axpy;
+use crate::{Model, Real, State};
+
+/// `v₁ = v₀ + dt a(x₀, v₀)`, `x₁ = x₀ + dt v₁`: first order, symplectic for
+/// conservative forces, stable for `dt < 2/ω_max`.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SymplecticEuler;
+
+impl<T: Real> Integrator<T> for SymplecticEuler {
+    fn kind(&self) -> IntegratorKind {
+        IntegratorKind::Euler
+    }
+
+    fn step(&mut self, model: &Model<T>, backend: &mut dyn Backend<T>, s_in: &State<T>, s_out: &mut State<T>, dt: T) {
+        s_out.match_shape(s_in);
+        let fin = Finish::new(model, dt);
+        let (xo, vo) = (Out::new(&mut s_out.pos), Out::new(&mut s_out.vel));
+        backend.eval(model, &s_in.pos, &s_in.vel, &|b, a| {
+            let r = b.range();
+            let [x, v] = b.split([&xo, &vo]);
+            for c in 0..3 {
+                let (x0, v0) = (&comp(&s_in.pos, c)[r.clone()], &comp(&s_in.vel, c)[r.clone()]);
+                axpy(v[c], v0, dt, a[c]);
+                axpy(x[c], x0, dt, v[c]);
+            }
+            fin.apply(x, v);
+        });
+        advance(s_in, s_out, dt);
+    }
+}

@@ -1,0 +1,59 @@
+//! Explicit midpoint.
+
+use super::{Finish, Integrator, IntegratorKind, advance, comp, fit};
+use crate::backend::{Backend, Out};
+use crate::{Model, Real, State, Vec3s};
+
+/// Explicit midpoint (RK2): evaluate at the half step, advance with that slope.
+/// Second order; without damping unstable at every dt (|R(iy)|² = 1 + y⁴/4).
+#[derive(Clone, Debug, Default)]
+pub struct Midpoint<T> {
+    xm: Vec3s<T>,
+    vm: Vec3s<T>,
+}
+
+impl<T: Real> Integrator<T> for Midpoint<T> {
+    fn kind(&self) -> IntegratorKind {
+        IntegratorKind::Midpoint
+    }
+
+    fn step(&mut self, model: &Model<T>, backend: &mut dyn Backend<T>, s_in: &State<T>, s_out: &mut State<T>, dt: T) {
+        let n = s_in.node_count();
+        s_out.match_shape(s_in);
+        fit(&mut [&mut self.xm, &mut self.vm], n);
+        let half = dt * T::from_f64(0.5);
+        let (x0, v0) = (&s_in.pos, &s_in.vel);
+        {
+            let (xm, vm) = (Out::new(&mut self.xm), Out::new(&mut self.vm));
+            backend.eval(model, x0, v0, &|b, a| {
+                let r = b.range();
+                let [xm, vm] = b.split([&xm, &vm]);
+                for c in 0..3 {
+                    let (x0, v0) = (&comp(x0, c)[r.clone()], &comp(v0, c)[r.clone()]);
+                    let (xm, vm, a) = (&mut *xm[c], &mut *vm[c], a[c]);
+                    for i in 0..r.len() {
+                        xm[i] = x0[i] + half * v0[i];
+                        vm[i] = v0[i] + half * a[i];
+                    }
+                }
+            });
+        }
+        let fin = Finish::new(model, dt);
+        let (xo, vo) = (Out::new(&mut s_out.pos), Out::new(&mut s_out.vel));
+        let (xm, vm) = (&self.xm, &self.vm);
+        backend.eval(model, xm, vm, &|b, a| {
+            let r = b.range();
+            let [x1, v1] = b.split([&xo, &vo]);
+            for c in 0..3 {
+                let (x0, v0, vm) = (&comp(x0, c)[r.clone()], &comp(v0, c)[r.clone()], &comp(vm, c)[r.clone()]);
+                let (x1, v1, a) = (&mut *x1[c], &mut *v1[c], a[c]);
+                for i in 0..r.len() {
+                    x1[i] = x0[i] + dt * vm[i];
+                    v1[i] = v0[i] + dt * a[i];
+                }
+            }
+            fin.apply(x1, v1);
+        });
+        advance(s_in, s_out, dt);
+    }
+}

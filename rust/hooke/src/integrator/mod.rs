@@ -1,0 +1,162 @@
+//! Time integrators, each written once against [`Backend`].
+//!
+//! Every integrator is a pure step `(model, state_in) -> state_out` built from
+//! force evaluations whose finished blocks it updates in place, and ends in the
+//! shared finishing step ([`Finish`], [`advance`]): drag, floor contact, time.
+
+mod euler;
+mod midpoint;
+mod rk4;
+mod verlet;
+
+pub use euler::SymplecticEuler;
+pub use midpoint::Midpoint;
+pub use rk4::Rk4;
+pub use verlet::VelocityVerlet;
+
+use crate::backend::Backend;
+use crate::model::Floor;
+use crate::{Model, Real, State, Vec3s};
+
+/// The integrators, as the CLI and the FFI name them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum IntegratorKind {
+    /// Semi-implicit (symplectic) Euler: `v += dt a(x, v); x += dt v`. First order, one eval.
+    Euler,
+    /// Explicit midpoint. Second order, two evals.
+    Midpoint,
+    /// Classic 4th-order Runge-Kutta. Four evals.
+    Rk4,
+    /// Velocity Verlet with a velocity predictor for damping forces. Second order, one eval.
+    Verlet,
+}
+
+impl IntegratorKind {
+    pub const ALL: [IntegratorKind; 4] =
+        [IntegratorKind::Euler, IntegratorKind::Midpoint, IntegratorKind::Rk4, IntegratorKind::Verlet];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            IntegratorKind::Euler => "euler",
+            IntegratorKind::Midpoint => "midpoint",
+            IntegratorKind::Rk4 => "rk4",
+            IntegratorKind::Verlet => "verlet",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == s)
+    }
+
+    /// Order of accuracy (global error ~ dt^order).
+    pub fn order(self) -> u32 {
+        match self {
+            IntegratorKind::Euler => 1,
+            IntegratorKind::Midpoint | IntegratorKind::Verlet => 2,
+            IntegratorKind::Rk4 => 4,
+        }
+    }
+
+    /// Force evaluations per step (Verlet reuses the last one after its first step).
+    pub fn evals_per_step(self) -> u32 {
+        match self {
+            IntegratorKind::Euler | IntegratorKind::Verlet => 1,
+            IntegratorKind::Midpoint => 2,
+            IntegratorKind::Rk4 => 4,
+        }
+    }
+
+    /// A fresh integrator of this kind (scratch is sized on first step).
+    pub fn make<T: Real>(self) -> Box<dyn Integrator<T>> {
+        match self {
+            IntegratorKind::Euler => Box::new(SymplecticEuler),
+            IntegratorKind::Midpoint => Box::<Midpoint<T>>::default(),
+            IntegratorKind::Rk4 => Box::<Rk4<T>>::default(),
+            IntegratorKind::Verlet => Box::<VelocityVerlet<T>>::default(),
+        }
+    }
+}
+
+/// One step of a time integrator.
+pub trait Integrator<T: Real>: Send {
+    fn kind(&self) -> IntegratorKind;
+
+    /// Advances `s_in` by `dt` seconds into `s_out` (which is resized as needed).
+    fn step(&mut self, model: &Model<T>, backend: &mut dyn Backend<T>, s_in: &State<T>, s_out: &mut State<T>, dt: T);
+}
+
+/// The per-node part of the finishing step: drag, then floor contact.
+#[derive(Clone, Copy, Debug)]
+pub struct Finish<T> {
+    drag_factor: Option<T>,
+    floor: Option<Floor<T>>,
+}
+
+impl<T: Real> Finish<T> {
+    pub fn new(model: &Model<T>, dt: T) -> Self {
+        let drag = model.drag.to_f64();
+        Self { drag_factor: (drag != 0.0).then(|| T::from_f64((-drag * dt.to_f64()).exp())), floor: model.floor }
+    }
+
+    /// Applies drag and floor contact to one block of new positions and velocities.
+    #[inline]
+    pub fn apply(&self, x: [&mut [T]; 3], v: [&mut [T]; 3]) {
+        let [_, y, _] = x;
+        let [vx, vy, vz] = v;
+        if let Some(f) = self.drag_factor {
+            for c in [&mut *vx, &mut *vy, &mut *vz] {
+                c.iter_mut().for_each(|a| *a *= f);
+            }
+        }
+        if let Some(floor) = self.floor {
+            contact(&floor, y, vx, vy, vz);
+        }
+    }
+}
+
+/// Projects nodes below the floor onto it, reflects their normal velocity with
+/// restitution and removes tangential speed by Coulomb friction on that impulse.
+fn contact<T: Real>(floor: &Floor<T>, y: &mut [T], vx: &mut [T], vy: &mut [T], vz: &mut [T]) {
+    let n = y.len();
+    let (vx, vy, vz) = (&mut vx[..n], &mut vy[..n], &mut vz[..n]);
+    for i in 0..n {
+        if y[i] < floor.height {
+            y[i] = floor.height;
+            if vy[i] < T::ZERO {
+                let vn = -vy[i];
+                vy[i] = floor.restitution * vn;
+                let vt = (vx[i] * vx[i] + vz[i] * vz[i]).sqrt();
+                let dv = floor.friction * (T::ONE + floor.restitution) * vn;
+                let keep = if vt > dv { (vt - dv) / vt } else { T::ZERO };
+                vx[i] *= keep;
+                vz[i] *= keep;
+            }
+        }
+    }
+}
+
+/// The shared end of every step: time and step count.
+pub fn advance<T: Real>(s_in: &State<T>, s_out: &mut State<T>, dt: T) {
+    s_out.time = s_in.time + dt.to_f64();
+    s_out.step = s_in.step + 1;
+    s_out.accel_valid = false;
+}
+
+/// Component `c` of a field.
+#[inline(always)]
+pub(crate) fn comp<T>(f: &Vec3s<T>, c: usize) -> &[T] {
+    match c {
+        0 => &f.x,
+        1 => &f.y,
+        _ => &f.z,
+    }
+}
+
+/// Resizes scratch fields to `n` nodes.
+pub(crate) fn fit<T: Real>(fields: &mut [&mut Vec3s<T>], n: usize) {
+    for f in fields {
+        if f.len() != n {
+            f.resize(n);
+        }
+    }
+}

@@ -1,0 +1,38 @@
+//! Hooke's simulation core: a mass-spring [`Model`] apart from its changing
+//! [`State`], integrators written once against a [`Backend`], and the CPU
+//! backends (`serial`, `threads`, and the paper's `paper-mutex` baseline).
+//!
+//! ```
+//! use hooke::{ClothSpec, Cpu, IntegratorKind, Simulation};
+//! let scene = ClothSpec::new(20, 20).build::<f32>().unwrap();
+//! let mut sim = Simulation::new(scene, IntegratorKind::Euler, Box::new(Cpu::serial()), None).unwrap();
+//! sim.run(10).unwrap();
+//! assert!(sim.state().pos.sum_f64()[1] < 0.0); // it falls
+//! ```
+
+pub mod backend;
+pub mod cpu;
+pub mod energy;
+pub mod force;
+pub mod integrator;
+pub mod lincomb;
+pub mod model;
+pub mod mutex;
+mod real;
+pub mod scene;
+pub mod sim;
+pub mod simd;
+pub mod state;
+mod vec3s;
+
+pub use backend::{Backend, Block, Out, PhaseTimes};
+pub use cpu::{BackendError, Cpu, Layout};
+pub use integrator::{Integrator, IntegratorKind};
+pub use model::{Model, Springs};
+pub use mutex::PaperMutex;
+pub use real::Real;
+pub use scene::{ClothSpec, Scene, SceneError};
+pub use sim::{SimError, Simulation};
+pub use simd::SimdLevel;
+pub use state::State;
+pub use vec3s::Vec3s;

@@ -1,0 +1,92 @@
+//! Run-time choice of the instruction set the hot kernels are compiled for.
+//!
+//! Each kernel body is written once as generic Rust and compiled several times
+//! under `#[target_feature]`; the fastest variant the CPU supports runs. No
+//! variant may contract `a*b+c` into an FMA (Rust never does unasked), so all
+//! variants give identical bits.
+
+use std::sync::atomic::{AtomicU8, Ordering};
+
+/// An instruction-set level a kernel variant is compiled for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum SimdLevel {
+    /// The target's baseline (SSE2 on x86-64, NEON on aarch64).
+    Baseline = 1,
+    /// AVX2 + FMA (x86-64).
+    Avx2 = 2,
+    /// AVX-512 F/VL/DQ/BW (x86-64).
+    Avx512 = 3,
+}
+
+static FORCED: AtomicU8 = AtomicU8::new(0);
+
+impl SimdLevel {
+    /// The best level this CPU runs.
+    pub fn detected() -> SimdLevel {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if is_x86_feature_detected!("avx512f")
+                && is_x86_feature_detected!("avx512vl")
+                && is_x86_feature_detected!("avx512dq")
+                && is_x86_feature_detected!("avx512bw")
+            {
+                return SimdLevel::Avx512;
+            }
+            if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+                return SimdLevel::Avx2;
+            }
+        }
+        SimdLevel::Baseline
+    }
+
+    /// The level kernels use now: the detected one, or a lower one set by [`SimdLevel::force`].
+    pub fn current() -> SimdLevel {
+        let detected = Self::detected();
+        match FORCED.load(Ordering::Relaxed) {
+            1 => SimdLevel::Baseline,
+            2 => SimdLevel::Avx2.min(detected),
+            3 => SimdLevel::Avx512.min(detected),
+            _ => detected,
+        }
+    }
+
+    /// Caps the level (for benchmarks and tests comparing variants); `None` restores detection.
+    pub fn force(level: Option<SimdLevel>) {
+        FORCED.store(level.map_or(0, |l| l as u8), Ordering::Relaxed);
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            SimdLevel::Baseline => "baseline",
+            SimdLevel::Avx2 => "avx2",
+            SimdLevel::Avx512 => "avx512",
+        }
+    }
+}
+
+/// Defines `$name` dispatching to variants of the `#[inline(always)]` function `$body`.
+macro_rules! multiversion {
+    ($(#[$m:meta])* $vis:vis fn $name:ident<$T:ident: Real>($($arg:ident: $ty:ty),* $(,)?) => $body:ident) => {
+        $(#[$m])*
+        #[allow(clippy::too_many_arguments)]
+        $vis fn $name<$T: Real>($($arg: $ty),*) {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma")]
+                #[allow(clippy::too_many_arguments)]
+                unsafe fn avx512<$T: Real>($($arg: $ty),*) { $body($($arg),*) }
+                #[target_feature(enable = "avx2,fma")]
+                #[allow(clippy::too_many_arguments)]
+                unsafe fn avx2<$T: Real>($($arg: $ty),*) { $body($($arg),*) }
+                match $crate::simd::SimdLevel::current() {
+                    // SAFETY: the level is only reported when the CPU has these features.
+                    $crate::simd::SimdLevel::Avx512 => return unsafe { avx512($($arg),*) },
+                    $crate::simd::SimdLevel::Avx2 => return unsafe { avx2($($arg),*) },
+                    $crate::simd::SimdLevel::Baseline => {}
+                }
+            }
+            $body($($arg),*)
+        }
+    };
+}
+pub(crate) use multiversion;
