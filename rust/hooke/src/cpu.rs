@@ -43,16 +43,19 @@ pub enum Layout {
     Pairs,
     /// Per-node gather evaluating each incident spring (each spring twice), no buffer.
     Gather,
+    /// Spring-centric by edge colour: each spring once, adding into node forces lock-free.
+    Colored,
 }
 
 impl Layout {
-    pub const ALL: [Layout; 3] = [Layout::Stencil, Layout::Pairs, Layout::Gather];
+    pub const ALL: [Layout; 4] = [Layout::Stencil, Layout::Pairs, Layout::Gather, Layout::Colored];
 
     pub fn name(self) -> &'static str {
         match self {
             Layout::Stencil => "stencil",
             Layout::Pairs => "pairs",
             Layout::Gather => "gather",
+            Layout::Colored => "colored",
         }
     }
 
@@ -171,7 +174,11 @@ impl<T: Real> Backend<T> for Cpu<T> {
                 self.stencil.eval(&self.exec, model, g, x, v, update, &update_ns, self.min_parallel)
             }
             (springs, layout) => {
-                let mode = if layout == Layout::Gather { ListMode::Gather } else { ListMode::Pairs };
+                let mode = match layout {
+                    Layout::Gather => ListMode::Gather,
+                    Layout::Colored => ListMode::Colored,
+                    _ => ListMode::Pairs,
+                };
                 let list = match springs {
                     Springs::List(l) => l,
                     Springs::Grid(g) => {

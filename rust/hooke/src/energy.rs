@@ -1,6 +1,5 @@
 //! Energy of a state (for reports and drift tests), in f64.
 
-use crate::model::Springs;
 use crate::{Model, Real, State};
 
 /// Kinetic energy, J (pinned nodes do not move and count zero).
@@ -27,17 +26,13 @@ pub fn gravitational<T: Real>(model: &Model<T>, s: &State<T>) -> f64 {
 
 /// Elastic energy of the springs, J.
 pub fn elastic<T: Real>(model: &Model<T>, s: &State<T>) -> f64 {
-    let list = match &model.springs {
-        Springs::Grid(g) => std::borrow::Cow::Owned(g.to_list()),
-        Springs::List(l) => std::borrow::Cow::Borrowed(l),
-    };
-    (0..list.len())
-        .map(|k| {
-            let (p, q) = (s.pos.get(list.a[k] as usize), s.pos.get(list.b[k] as usize));
-            let l = ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2)).sqrt();
-            0.5 * list.k[k].to_f64() * (l - list.rest[k].to_f64()).powi(2)
-        })
-        .sum()
+    let mut sum = 0.0;
+    model.springs.for_each(|a, b, k, rest, _| {
+        let (p, q) = (s.pos.get(a), s.pos.get(b));
+        let l = ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2)).sqrt();
+        sum += 0.5 * k.to_f64() * (l - rest.to_f64()).powi(2);
+    });
+    sum
 }
 
 /// Kinetic + gravitational + elastic energy, J.

@@ -23,16 +23,19 @@ pub mod scene;
 pub mod sim;
 pub mod simd;
 pub mod state;
+pub mod study;
 mod vec3s;
 
 pub use backend::{Backend, Block, Out, PhaseTimes};
 pub use cpu::{BackendError, Cpu, Layout};
-pub use integrator::{Integrator, IntegratorKind};
+pub use integrator::{ImplicitEuler, Integrator, IntegratorKind};
 pub use model::{Model, Springs};
 pub use mutex::PaperMutex;
 pub use real::Real;
-pub use scene::{ClothSpec, Scene, SceneError};
-pub use sim::{SimError, Simulation};
+pub use scene::{ClothSpec, DropSpec, Scene, SceneError, TetMaterial, TetSpec};
+pub use sim::{SimError, Simulation, TimeStep};
 pub use simd::SimdLevel;
 pub use state::State;
 pub use vec3s::Vec3s;
+
+pub use hooke_mesh;

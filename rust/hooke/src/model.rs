@@ -95,8 +95,12 @@ pub struct SpringList<T> {
     pub c: Vec<T>,
     /// Incidence offsets: the springs of node `i` are `incidence[offsets[i]..offsets[i+1]]`.
     pub offsets: Vec<u32>,
-    /// Incident spring indices with bit 31 set where the node is the spring's `b` end.
+    /// Incident spring of each incidence entry, with bit 31 set where the node is the `b` end.
     pub incidence: Vec<u32>,
+    /// The spring's other end, per incidence entry.
+    pub incidence_other: Vec<u32>,
+    /// +1 where the node is the spring's `a` end, -1 where it is `b` (branch-free gathers).
+    pub incidence_sign: Vec<T>,
 }
 
 /// Bit 31 of an incidence entry: the node is the spring's `b` end (force enters negated).
@@ -116,14 +120,18 @@ impl<T: Real> SpringList<T> {
         let offsets = counts;
         let mut fill = offsets.clone();
         let mut incidence = vec![0u32; 2 * a.len()];
+        let mut incidence_other = vec![0u32; 2 * a.len()];
+        let mut incidence_sign = vec![T::ONE; 2 * a.len()];
         // Springs enter each node's list in spring order, so the gather order is fixed.
         for (s, (&p, &q)) in a.iter().zip(&b).enumerate() {
-            incidence[fill[p as usize] as usize] = s as u32;
+            let e = fill[p as usize] as usize;
+            (incidence[e], incidence_other[e]) = (s as u32, q);
             fill[p as usize] += 1;
-            incidence[fill[q as usize] as usize] = s as u32 | INCIDENCE_B;
+            let e = fill[q as usize] as usize;
+            (incidence[e], incidence_other[e], incidence_sign[e]) = (s as u32 | INCIDENCE_B, p, -T::ONE);
             fill[q as usize] += 1;
         }
-        Self { a, b, rest, k, c, offsets, incidence }
+        Self { a, b, rest, k, c, offsets, incidence, incidence_other, incidence_sign }
     }
 
     pub fn len(&self) -> usize {
@@ -145,45 +153,61 @@ impl<T: Real> GridSprings<T> {
         structural + shear + bending
     }
 
-    /// The same springs as an explicit list (for the list layouts and the GPU).
-    pub fn to_list(&self) -> SpringList<T> {
+    /// Calls `f(a, b, params)` for every spring, in the list order of [`GridSprings::to_list`].
+    pub fn for_each(&self, mut f: impl FnMut(usize, usize, &SpringParams<T>)) {
         let (w, h) = (self.w, self.h);
-        let n = self.count();
-        let (mut a, mut b) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        let (mut rest, mut k, mut c) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
-        let id = |i: usize, j: usize| (j * w + i) as u32;
-        let mut push = |p: u32, q: u32, s: &SpringParams<T>| {
-            a.push(p);
-            b.push(q);
-            rest.push(s.rest);
-            k.push(s.k);
-            c.push(s.c);
-        };
+        let id = |i: usize, j: usize| j * w + i;
         for j in 0..h {
             for i in 0..w {
                 if i + 1 < w {
-                    push(id(i, j), id(i + 1, j), &self.structural);
+                    f(id(i, j), id(i + 1, j), &self.structural);
                 }
                 if j + 1 < h {
-                    push(id(i, j), id(i, j + 1), &self.structural);
+                    f(id(i, j), id(i, j + 1), &self.structural);
                 }
                 if i + 1 < w && j + 1 < h {
-                    push(id(i, j), id(i + 1, j + 1), &self.shear);
-                    push(id(i + 1, j), id(i, j + 1), &self.shear);
+                    f(id(i, j), id(i + 1, j + 1), &self.shear);
+                    f(id(i + 1, j), id(i, j + 1), &self.shear);
                 }
                 if i + 2 < w {
-                    push(id(i, j), id(i + 2, j), &self.bending);
+                    f(id(i, j), id(i + 2, j), &self.bending);
                 }
                 if j + 2 < h {
-                    push(id(i, j), id(i, j + 2), &self.bending);
+                    f(id(i, j), id(i, j + 2), &self.bending);
                 }
             }
         }
-        SpringList::new(w * h, a, b, rest, k, c)
+    }
+
+    /// The same springs as an explicit list (for the list layouts and the GPU).
+    pub fn to_list(&self) -> SpringList<T> {
+        let n = self.count();
+        let (mut a, mut b) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        let (mut rest, mut k, mut c) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+        self.for_each(|p, q, s| {
+            a.push(p as u32);
+            b.push(q as u32);
+            rest.push(s.rest);
+            k.push(s.k);
+            c.push(s.c);
+        });
+        SpringList::new(self.w * self.h, a, b, rest, k, c)
     }
 }
 
 impl<T: Real> Springs<T> {
+    /// Calls `f(a, b, k, rest, c)` for every spring, without building a list.
+    pub fn for_each(&self, mut f: impl FnMut(usize, usize, T, T, T)) {
+        match self {
+            Springs::Grid(g) => g.for_each(|a, b, p| f(a, b, p.k, p.rest, p.c)),
+            Springs::List(l) => {
+                for s in 0..l.len() {
+                    f(l.a[s] as usize, l.b[s] as usize, l.k[s], l.rest[s], l.c[s]);
+                }
+            }
+        }
+    }
+
     /// Number of unique springs.
     pub fn count(&self) -> usize {
         match self {
@@ -249,6 +273,8 @@ impl<T: Real> Model<T> {
                     c: cv(&l.c),
                     offsets: l.offsets.clone(),
                     incidence: l.incidence.clone(),
+                    incidence_other: l.incidence_other.clone(),
+                    incidence_sign: cv(&l.incidence_sign),
                 }),
             },
             floor: self.floor.map(|f| Floor {

@@ -1,8 +1,11 @@
 //! A running simulation: a scene, two states, an integrator and a backend.
 
+use std::sync::OnceLock;
+
 use crate::backend::{Backend, PhaseTimes};
 use crate::integrator::{Integrator, IntegratorKind};
 use crate::scene::Scene;
+use crate::study::{self, PowerIteration, Spectrum};
 use crate::{Model, Real, State};
 
 /// Why a simulation could not run.
@@ -10,8 +13,96 @@ use crate::{Model, Real, State};
 pub enum SimError {
     #[error("dt = {0}: must be a finite number > 0")]
     InvalidDt(f64),
-    #[error("unstable at step {step} (t = {time:.6} s): the state is no longer finite; try dt <= {suggested_dt:.3e} s")]
+    /// The state stopped being finite, or a node moved faster than the
+    /// scene's energy allows (see [`Simulation::check`]).
+    #[error(
+        "unstable at step {step} (t = {time:.6} s): the state is no longer finite or is running away; try dt <= {suggested_dt:.3e} s"
+    )]
     Unstable { step: u64, time: f64, suggested_dt: f64 },
+}
+
+/// How a simulation picks its time step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TimeStep {
+    /// The scene's own dt (the benchmark step for the benchmark scenes).
+    Scene,
+    /// A safe fraction of the chosen integrator's stability bound at the
+    /// scene's `ω_max` ([`study::auto_dt`]); recomputed when the integrator
+    /// changes. The apps' default.
+    Auto,
+    /// A fixed step, seconds (finite, > 0).
+    Fixed(f64),
+}
+
+/// How many times faster than the scene's energy allows a node may move
+/// before the state counts as running away.
+pub const RUNAWAY_FACTOR: f64 = 10.0;
+
+/// A physical ceiling on node speeds: no node's kinetic energy can exceed the
+/// energy the scene can release, `E₀ + M |g| Δh(t)` (initial kinetic plus
+/// elastic energy, plus the work gravity can do on the whole mass falling
+/// `Δh(t) = size + v₀ t + |g| t²/2`), plus a floor of `M (1 m/s)²/2` so that
+/// a scene at rest has a ceiling too. Checked speed: `|v_i|` against
+/// `RUNAWAY_FACTOR · sqrt(2 E(t) / m_min)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Guard {
+    e0: f64,
+    mass: f64,
+    min_mass: f64,
+    g: f64,
+    size: f64,
+    v0: f64,
+}
+
+impl Guard {
+    fn new<T: Real>(model: &Model<T>, s: &State<T>) -> Self {
+        let free = |i: &usize| model.node_inv_mass[*i] > T::ZERO;
+        let n = s.node_count();
+        let mass: f64 = (0..n).filter(free).map(|i| model.node_mass[i]).sum();
+        let min_mass = (0..n).filter(free).map(|i| model.node_mass[i]).fold(f64::INFINITY, f64::min);
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        let mut v0 = 0.0f64;
+        for i in 0..n {
+            let (p, v) = (s.pos.get(i), s.vel.get(i));
+            for c in 0..3 {
+                lo[c] = lo[c].min(p[c]);
+                hi[c] = hi[c].max(p[c]);
+            }
+            v0 = v0.max((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt());
+        }
+        let size = (0..3).map(|c| (hi[c] - lo[c]).max(0.0).powi(2)).sum::<f64>().sqrt();
+        let g = model.gravity.iter().map(|c| c.to_f64().powi(2)).sum::<f64>().sqrt();
+        let e0 = crate::energy::kinetic(model, s) + crate::energy::elastic(model, s);
+        Self { e0, mass, min_mass, g, size: if size.is_finite() { size } else { 0.0 }, v0 }
+    }
+
+    /// The largest allowed squared speed at time `t`, (m/s)².
+    fn speed_limit_sq(&self, t: f64) -> f64 {
+        if !(self.min_mass > 0.0 && self.min_mass.is_finite()) {
+            return f64::INFINITY;
+        }
+        let fall = self.size + self.v0 * t + 0.5 * self.g * t * t;
+        let energy = self.e0 + self.mass * self.g * fall + 0.5 * self.mass;
+        RUNAWAY_FACTOR * RUNAWAY_FACTOR * 2.0 * energy / self.min_mass
+    }
+
+    /// Whether the state has run away (any speed past the ceiling, or NaN).
+    fn runaway<T: Real>(&self, s: &State<T>) -> bool {
+        let limit = self.speed_limit_sq(s.time);
+        let (x, y, z) = (&s.vel.x, &s.vel.y, &s.vel.z);
+        let mut worst = 0.0f64;
+        for i in 0..x.len() {
+            let v2 = (x[i] * x[i] + y[i] * y[i] + z[i] * z[i]).to_f64();
+            // `!(v2 <= worst)` also catches NaN.
+            if !(v2 <= worst) {
+                worst = v2;
+                if !(worst <= limit) {
+                    return true;
+                }
+            }
+        }
+        false
+    }
 }
 
 /// Steps a scene with a chosen integrator and backend, double-buffering the state.
@@ -22,6 +113,10 @@ pub struct Simulation<T: Real> {
     integrator: Box<dyn Integrator<T>>,
     backend: Box<dyn Backend<T>>,
     dt: T,
+    time_step: TimeStep,
+    /// The scene's stiffest mode, computed on first need (auto dt, a blow-up).
+    spectrum: OnceLock<Spectrum>,
+    guard: Guard,
 }
 
 impl<T: Real> Simulation<T> {
@@ -33,19 +128,77 @@ impl<T: Real> Simulation<T> {
         backend: Box<dyn Backend<T>>,
         dt: Option<f64>,
     ) -> Result<Self, SimError> {
-        let dt = dt.unwrap_or(scene.dt);
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(SimError::InvalidDt(dt));
-        }
+        Self::with_time_step(scene, integrator, backend, dt.map_or(TimeStep::Scene, TimeStep::Fixed))
+    }
+
+    /// A simulation whose step is the scene's, a fixed one, or `Auto`.
+    ///
+    /// # Errors
+    /// `InvalidDt` for a non-finite or non-positive fixed dt (or scene dt).
+    pub fn with_time_step(
+        scene: Scene<T>,
+        integrator: IntegratorKind,
+        backend: Box<dyn Backend<T>>,
+        time_step: TimeStep,
+    ) -> Result<Self, SimError> {
         let initial = scene.initial.clone();
-        Ok(Self {
+        let guard = Guard::new(&scene.model, &initial);
+        let mut sim = Self {
             states: [initial, State::default()],
             scene,
             cur: 0,
             integrator: integrator.make(),
             backend,
-            dt: T::from_f64(dt),
-        })
+            dt: T::ZERO,
+            time_step,
+            spectrum: OnceLock::new(),
+            guard,
+        };
+        sim.set_time_step(time_step)?;
+        Ok(sim)
+    }
+
+    /// Sets how the step is chosen (and the step).
+    ///
+    /// # Errors
+    /// `InvalidDt` as in [`Simulation::with_time_step`]; the step is unchanged then.
+    pub fn set_time_step(&mut self, time_step: TimeStep) -> Result<(), SimError> {
+        let dt = match time_step {
+            TimeStep::Scene => self.scene.dt,
+            TimeStep::Fixed(dt) => dt,
+            TimeStep::Auto => study::auto_dt(self.integrator.kind(), self.spectrum()),
+        };
+        if !(dt.is_finite() && dt > 0.0) || T::from_f64(dt) <= T::ZERO {
+            return Err(SimError::InvalidDt(dt));
+        }
+        self.dt = T::from_f64(dt);
+        self.time_step = time_step;
+        Ok(())
+    }
+
+    /// How the step is chosen.
+    pub fn time_step(&self) -> TimeStep {
+        self.time_step
+    }
+
+    /// The scene's stiffest mode at its initial positions (computed once).
+    pub fn spectrum(&self) -> &Spectrum {
+        self.spectrum
+            .get_or_init(|| study::spectrum(&self.scene.model, &self.scene.initial.pos, PowerIteration::default()))
+    }
+
+    /// A time step to suggest after a blow-up: the auto step for this
+    /// integrator, or a quarter of the current step if that is not smaller.
+    pub fn suggested_dt(&self) -> f64 {
+        let auto = study::auto_dt(self.integrator.kind(), self.spectrum());
+        let dt = self.dt();
+        if auto < dt { auto } else { dt / 4.0 }
+    }
+
+    /// Steps per blow-up check in [`Simulation::run`]: one display frame's worth.
+    pub fn steps_per_check(&self) -> u64 {
+        let per = study::AUTO_MAX_DT / self.dt();
+        if per.is_finite() { (per.ceil() as u64).clamp(1, 1 << 20) } else { 1 }
     }
 
     pub fn model(&self) -> &Model<T> {
@@ -80,28 +233,45 @@ impl<T: Real> Simulation<T> {
         self.cur ^= 1;
     }
 
-    /// `steps` steps, then a finiteness check.
+    /// `steps` steps, checked for blow-up once per frame's worth of steps
+    /// ([`Simulation::steps_per_check`]) and at the end; stops at the first
+    /// failed check.
     ///
     /// # Errors
-    /// `Unstable` when the state has become non-finite.
+    /// `Unstable` when the state has become non-finite or runs away.
     pub fn run(&mut self, steps: u64) -> Result<(), SimError> {
-        for _ in 0..steps {
-            self.step();
+        let every = self.steps_per_check();
+        let mut done = 0;
+        while done < steps {
+            let chunk = every.min(steps - done);
+            for _ in 0..chunk {
+                self.step();
+            }
+            done += chunk;
+            self.check()?;
         }
         self.check()
     }
 
-    /// Checks the state is finite.
+    /// Checks the state: finite, and no node faster than the scene's energy
+    /// allows (a physical ceiling, see [`RUNAWAY_FACTOR`]). Costs one pass
+    /// over the velocities.
     ///
     /// # Errors
-    /// `Unstable` with the step, time and a smaller dt to try.
+    /// `Unstable` with the step, time and a smaller dt to try (from `ω_max`).
     pub fn check(&self) -> Result<(), SimError> {
         let s = self.state();
-        if s.is_finite() {
+        if s.is_finite() && !self.guard.runaway(s) {
             Ok(())
         } else {
-            Err(SimError::Unstable { step: s.step, time: s.time, suggested_dt: self.dt() / 2.0 })
+            Err(SimError::Unstable { step: s.step, time: s.time, suggested_dt: self.suggested_dt() })
         }
+    }
+
+    /// Takes the current state's energy as the runaway check's baseline
+    /// (after an impulse or a parameter change adds energy).
+    pub fn rebase_runaway_check(&mut self) {
+        self.guard = Guard::new(&self.scene.model, &self.states[self.cur]);
     }
 
     /// Phase times since the last call.
@@ -109,11 +279,15 @@ impl<T: Real> Simulation<T> {
         self.backend.take_times()
     }
 
-    /// Switches integrator, keeping the state.
+    /// Switches integrator, keeping the state (and, under `Auto`, picking its step).
     pub fn set_integrator(&mut self, kind: IntegratorKind) {
         if kind != self.integrator.kind() {
             self.integrator = kind.make();
             self.states[self.cur].accel_valid = false;
+            if self.time_step == TimeStep::Auto {
+                // The auto step is always valid (finite, > 0).
+                let _ = self.set_time_step(TimeStep::Auto);
+            }
         }
     }
 
@@ -125,17 +299,14 @@ impl<T: Real> Simulation<T> {
     /// # Errors
     /// `InvalidDt` as in [`Simulation::new`].
     pub fn set_dt(&mut self, dt: f64) -> Result<(), SimError> {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(SimError::InvalidDt(dt));
-        }
-        self.dt = T::from_f64(dt);
-        Ok(())
+        self.set_time_step(TimeStep::Fixed(dt))
     }
 
     /// Back to the initial state.
     pub fn reset(&mut self) {
         self.states[0] = self.scene.initial.clone();
         self.cur = 0;
+        self.guard = Guard::new(&self.scene.model, &self.states[0]);
     }
 
     /// Total energy in joules: kinetic, gravitational and spring potential.

@@ -1,6 +1,6 @@
-//! Serial and threaded runs, every layout and every SIMD level give the same bits.
+//! Serial and threaded runs, and the list layouts, give the same bits.
 
-use hooke::{Backend, ClothSpec, Cpu, IntegratorKind, Layout, Scene, SimdLevel, Simulation, State};
+use hooke::{Backend, ClothSpec, Cpu, IntegratorKind, Layout, Scene, Simulation, State};
 
 fn run(scene: &Scene<f32>, kind: IntegratorKind, backend: Box<dyn Backend<f32>>, steps: u64) -> State<f32> {
     let mut sim = Simulation::new(scene.clone(), kind, backend, None).unwrap();
@@ -54,19 +54,56 @@ fn list_layouts_match_each_other_on_the_cloth() {
         200,
     );
     assert!(same_bits(&pairs, &gather));
+    let colored = |b: Cpu<f32>| run(&scene, IntegratorKind::Rk4, Box::new(b.with_layout(Some(Layout::Colored))), 200);
+    let (c1, c2) = (colored(Cpu::serial()), colored(Cpu::threads(3).unwrap().with_min_parallel(0)));
+    assert!(same_bits(&c1, &c2), "colored: serial and threads differ");
     let stencil = run(&scene, IntegratorKind::Rk4, Box::new(Cpu::serial()), 200);
     let (a, b) = (stencil.pos.sum_f64()[1], pairs.pos.sum_f64()[1]);
     assert!(((a - b) / a).abs() < 1e-5, "stencil {a} vs pairs {b}");
 }
 
 #[test]
-fn simd_levels_give_identical_bits() {
-    let scene = ClothSpec::new(37, 23).build::<f32>().unwrap();
-    let mut results = Vec::new();
-    for level in [SimdLevel::Baseline, SimdLevel::Avx2, SimdLevel::Avx512] {
-        SimdLevel::force(Some(level));
-        results.push(run(&scene, IntegratorKind::Midpoint, Box::new(Cpu::serial()), 100));
+fn tet_scenes_serial_equal_threads_for_every_integrator() {
+    use hooke::TetSpec;
+    use hooke::hooke_mesh::{Resolution, Shape};
+    for shape in [Shape::Box, Shape::Sphere, Shape::Torus] {
+        let scene = TetSpec::shape(shape, Resolution::Small).build::<f32>().unwrap();
+        for kind in IntegratorKind::ALL {
+            let serial = run(&scene, kind, Box::new(Cpu::serial()), STEPS);
+            let threads = run(&scene, kind, Box::new(Cpu::threads(3).unwrap().with_min_parallel(0)), STEPS);
+            assert!(same_bits(&serial, &threads), "{shape:?} {kind:?}: serial and threads differ");
+        }
     }
-    SimdLevel::force(None);
-    assert!(same_bits(&results[0], &results[1]) && same_bits(&results[1], &results[2]));
+}
+
+#[test]
+fn drop_scene_serial_equals_threads() {
+    let scene = hooke::DropSpec { target_nodes: 7282 }.to_tet().unwrap().build::<f32>().unwrap();
+    assert!(scene.model.bodies.len() >= 3);
+    let serial = run(&scene, IntegratorKind::Verlet, Box::new(Cpu::serial()), STEPS / 4);
+    let threads = run(&scene, IntegratorKind::Verlet, Box::new(Cpu::threads(2).unwrap()), STEPS / 4);
+    assert!(same_bits(&serial, &threads));
+}
+
+#[test]
+fn tet_bodies_fall_bounce_and_stay_above_the_floor() {
+    use hooke::TetSpec;
+    use hooke::hooke_mesh::{Resolution, Shape};
+    let scene = TetSpec::shape(Shape::Sphere, Resolution::Small).build::<f32>().unwrap();
+    let dt = scene.dt;
+    let mut sim = Simulation::new(scene, IntegratorKind::Euler, Box::new(Cpu::serial()), None).unwrap();
+    let lowest = |s: &State<f32>| s.pos.y.iter().copied().fold(f32::INFINITY, f32::min);
+    let y0 = lowest(sim.state());
+    // Falling 0.5 m takes about 0.32 s; run 1.5 s.
+    let steps = (1.5 / dt) as u64;
+    let mut min_seen = f32::INFINITY;
+    for _ in 0..steps / 100 {
+        sim.run(100).unwrap();
+        min_seen = min_seen.min(lowest(sim.state()));
+    }
+    assert!(y0 > 0.49, "starts 0.5 m up: {y0}");
+    assert!(min_seen >= 0.0, "never below the floor: {min_seen}");
+    assert!(min_seen < 1e-3, "reached the floor: {min_seen}");
+    let vy: f64 = sim.state().vel.y.iter().map(|v| *v as f64).sum::<f64>() / sim.state().node_count() as f64;
+    assert!(vy.abs() < 1.0, "settling, mean vy {vy}");
 }

@@ -40,7 +40,9 @@ fn every_integrator_follows_the_analytic_oscillation() {
     let period = 2.0 * std::f64::consts::PI / (K / M).sqrt();
     for kind in IntegratorKind::ALL {
         let err = error_at(kind, 3.0 * period, 3000);
-        assert!(err < 2e-3 * A, "{kind:?}: error {err:e} after three periods");
+        // Implicit Euler damps by design: its amplitude decays as (1 + (ω dt)²)^(-n/2), about 6% here.
+        let tol = if kind.name() == "implicit" { 0.08 } else { 2e-3 };
+        assert!(err < tol * A, "{kind:?}: error {err:e} after three periods");
     }
 }
 

@@ -1,5 +1,7 @@
-//! Spring-list layouts: `Pairs` (each spring once, then a CSR gather) and
-//! `Gather` (each node evaluates its springs itself, each spring twice).
+//! Spring-list layouts: `Pairs` (each spring once, then a CSR gather),
+//! `Gather` (each node evaluates its springs itself, each spring twice) and
+//! `Colored` (springs grouped by an edge colouring, so within a colour no two
+//! share a node and threads add into node forces without locks).
 
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -9,7 +11,6 @@ use super::{BLOCK_NODES, accel, spring_force};
 use crate::backend::{Block, Out, Update};
 use crate::cpu::Exec;
 use crate::model::{INCIDENCE_B, SpringList};
-use crate::simd::multiversion;
 use crate::{Model, Real, Vec3s};
 
 /// Springs per task in the per-spring pass.
@@ -20,6 +21,73 @@ const SPRING_CHUNK: usize = 16384;
 pub(crate) enum ListMode {
     Pairs,
     Gather,
+    Colored,
+}
+
+/// Springs grouped by colour: no two springs of a colour share a node.
+#[derive(Default)]
+struct Coloring {
+    version: u64,
+    /// Spring indices, colour by colour.
+    order: Vec<u32>,
+    /// `order[offsets[c]..offsets[c+1]]` are the springs of colour `c`.
+    offsets: Vec<usize>,
+}
+
+impl Coloring {
+    /// Greedy edge colouring in spring order (deterministic).
+    fn new<T: Real>(version: u64, nodes: usize, list: &SpringList<T>) -> Self {
+        let mut used: Vec<Vec<u64>> = vec![Vec::new(); nodes];
+        let mut colour = vec![0usize; list.len()];
+        let free = |u: &[u64], c: usize| u.get(c / 64).is_none_or(|w| w & (1 << (c % 64)) == 0);
+        for s in 0..list.len() {
+            let (a, b) = (list.a[s] as usize, list.b[s] as usize);
+            let c = (0..).find(|&c| free(&used[a], c) && free(&used[b], c)).unwrap_or(0);
+            for n in [a, b] {
+                if used[n].len() <= c / 64 {
+                    used[n].resize(c / 64 + 1, 0);
+                }
+                used[n][c / 64] |= 1 << (c % 64);
+            }
+            colour[s] = c;
+        }
+        let colours = colour.iter().max().map_or(0, |c| c + 1);
+        let mut offsets = vec![0usize; colours + 1];
+        for &c in &colour {
+            offsets[c + 1] += 1;
+        }
+        for c in 0..colours {
+            offsets[c + 1] += offsets[c];
+        }
+        let mut fill = offsets.clone();
+        let mut order = vec![0u32; list.len()];
+        for (s, &c) in colour.iter().enumerate() {
+            order[fill[c]] = s as u32;
+            fill[c] += 1;
+        }
+        Self { version, order, offsets }
+    }
+}
+
+/// Node forces that the springs of one colour add into from several threads.
+struct SharedForce<T> {
+    ptr: [*mut T; 3],
+    len: usize,
+}
+
+// SAFETY: only `add` writes, and callers never pass the same node from two threads at once.
+unsafe impl<T: Send> Sync for SharedForce<T> {}
+
+impl<T: Real> SharedForce<T> {
+    /// # Safety
+    /// No other thread may touch node `i` during the call.
+    unsafe fn add(&self, i: usize, f: [T; 3], sign: T) {
+        assert!(i < self.len);
+        for c in 0..3 {
+            // SAFETY: in range (checked) and exclusive by the caller's contract.
+            unsafe { *self.ptr[c].add(i) += sign * f[c] };
+        }
+    }
 }
 
 /// Scratch of the list layouts, reused across steps.
@@ -29,6 +97,9 @@ pub(crate) struct ListEval<T> {
     spring_force: Vec3s<T>,
     /// Acceleration scratch, one block per task.
     acc: Vec<Mutex<Vec3s<T>>>,
+    /// Net spring force per node (Colored only).
+    node_force: Vec3s<T>,
+    coloring: Coloring,
 }
 
 impl<T: Real> ListEval<T> {
@@ -61,12 +132,41 @@ impl<T: Real> ListEval<T> {
                 pair_forces(list, x, v, first, f);
             });
         }
+        if mode == ListMode::Colored {
+            if self.coloring.version != model.version || self.coloring.order.len() != list.len() {
+                self.coloring = Coloring::new(model.version, n, list);
+            }
+            self.node_force.resize(n);
+            for c in self.node_force.components_mut() {
+                c.fill(T::ZERO);
+            }
+            let f = &mut self.node_force;
+            let shared = SharedForce { ptr: [f.x.as_mut_ptr(), f.y.as_mut_ptr(), f.z.as_mut_ptr()], len: n };
+            let col = &self.coloring;
+            for c in 0..col.offsets.len() - 1 {
+                let springs = &col.order[col.offsets[c]..col.offsets[c + 1]];
+                run(springs.len().div_ceil(SPRING_CHUNK), &|t| {
+                    for &s in &springs[t * SPRING_CHUNK..((t + 1) * SPRING_CHUNK).min(springs.len())] {
+                        let s = s as usize;
+                        let (p, q) = (list.a[s] as usize, list.b[s] as usize);
+                        let d = [x.x[q] - x.x[p], x.y[q] - x.y[p], x.z[q] - x.z[p]];
+                        let dv = [v.x[q] - v.x[p], v.y[q] - v.y[p], v.z[q] - v.z[p]];
+                        let fs = spring_force(d, dv, list.k[s], list.rest[s], list.c[s]);
+                        // SAFETY: within a colour no node is the end of two springs.
+                        unsafe {
+                            shared.add(p, fs, T::ONE);
+                            shared.add(q, fs, -T::ONE);
+                        }
+                    }
+                });
+            }
+        }
         let blocks = n.div_ceil(BLOCK_NODES);
         let workers = if serial { 1 } else { exec.workers() };
         while self.acc.len() < workers.max(1) {
             self.acc.push(Mutex::new(Vec3s::zeros(BLOCK_NODES)));
         }
-        let (acc, spring_force) = (&self.acc, &self.spring_force);
+        let (acc, spring_force, node_force) = (&self.acc, &self.spring_force, &self.node_force);
         // One task per worker, each taking every `workers`-th block, so scratch is per task.
         run(workers, &|t| {
             let mut a = acc[t].lock().unwrap_or_else(|e| e.into_inner());
@@ -77,6 +177,15 @@ impl<T: Real> ListEval<T> {
                 match mode {
                     ListMode::Pairs => gather_pairs(model, list, spring_force, r.start, len, &mut a),
                     ListMode::Gather => gather_nodes(model, list, x, v, r.start, len, &mut a),
+                    ListMode::Colored => {
+                        let g = model.gravity;
+                        for (l, i) in r.clone().enumerate() {
+                            let im = model.node_inv_mass[i];
+                            a.x[l] = accel(im, node_force.x[i], g[0]);
+                            a.y[l] = accel(im, node_force.y[i], g[1]);
+                            a.z[l] = accel(im, node_force.z[i], g[2]);
+                        }
+                    }
                 }
                 let time = Instant::now();
                 update(&mut Block::new(r), a.range(0..len));
@@ -87,9 +196,10 @@ impl<T: Real> ListEval<T> {
     }
 }
 
-multiversion! {
-    /// Force on end `a` of springs `first..first + out.len()`.
-    fn pair_forces<T: Real>(list: &SpringList<T>, x: &Vec3s<T>, v: &Vec3s<T>, first: usize, out: [&mut [T]; 3]) => pair_forces_body
+/// Force on end `a` of springs `first..first + out.len()`.
+#[allow(clippy::too_many_arguments)]
+fn pair_forces<T: Real>(list: &SpringList<T>, x: &Vec3s<T>, v: &Vec3s<T>, first: usize, out: [&mut [T]; 3]) {
+    pair_forces_body(list, x, v, first, out)
 }
 
 #[inline(always)]
@@ -111,9 +221,17 @@ fn pair_forces_body<T: Real>(list: &SpringList<T>, x: &Vec3s<T>, v: &Vec3s<T>, f
     }
 }
 
-multiversion! {
-    /// Accelerations of nodes `first..first + len` from the per-spring forces.
-    fn gather_pairs<T: Real>(model: &Model<T>, list: &SpringList<T>, sf: &Vec3s<T>, first: usize, len: usize, a: &mut Vec3s<T>) => gather_pairs_body
+/// Accelerations of nodes `first..first + len` from the per-spring forces.
+#[allow(clippy::too_many_arguments)]
+fn gather_pairs<T: Real>(
+    model: &Model<T>,
+    list: &SpringList<T>,
+    sf: &Vec3s<T>,
+    first: usize,
+    len: usize,
+    a: &mut Vec3s<T>,
+) {
+    gather_pairs_body(model, list, sf, first, len, a)
 }
 
 #[inline(always)]
@@ -130,17 +248,12 @@ fn gather_pairs_body<T: Real>(
         let i = first + l;
         let mut f = [T::ZERO; 3];
         let (lo, hi) = (list.offsets[i] as usize, list.offsets[i + 1] as usize);
-        for &e in &list.incidence[lo..hi] {
-            let s = (e & !INCIDENCE_B) as usize;
-            if e & INCIDENCE_B == 0 {
-                f[0] += sf.x[s];
-                f[1] += sf.y[s];
-                f[2] += sf.z[s];
-            } else {
-                f[0] -= sf.x[s];
-                f[1] -= sf.y[s];
-                f[2] -= sf.z[s];
-            }
+        for (&s, &sign) in list.incidence[lo..hi].iter().zip(&list.incidence_sign[lo..hi]) {
+            let s = (s & !INCIDENCE_B) as usize;
+            // ±1 times a force is exact, so this matches subtracting at end b.
+            f[0] += sign * sf.x[s];
+            f[1] += sign * sf.y[s];
+            f[2] += sign * sf.z[s];
         }
         let im = model.node_inv_mass[i];
         a.x[l] = accel(im, f[0], g[0]);
@@ -149,9 +262,18 @@ fn gather_pairs_body<T: Real>(
     }
 }
 
-multiversion! {
-    /// Accelerations of nodes `first..first + len`, each spring evaluated from this end.
-    fn gather_nodes<T: Real>(model: &Model<T>, list: &SpringList<T>, x: &Vec3s<T>, v: &Vec3s<T>, first: usize, len: usize, a: &mut Vec3s<T>) => gather_nodes_body
+/// Accelerations of nodes `first..first + len`, each spring evaluated from this end.
+#[allow(clippy::too_many_arguments)]
+fn gather_nodes<T: Real>(
+    model: &Model<T>,
+    list: &SpringList<T>,
+    x: &Vec3s<T>,
+    v: &Vec3s<T>,
+    first: usize,
+    len: usize,
+    a: &mut Vec3s<T>,
+) {
+    gather_nodes_body(model, list, x, v, first, len, a)
 }
 
 #[inline(always)]
@@ -170,11 +292,10 @@ fn gather_nodes_body<T: Real>(
         let i = first + l;
         let mut f = [T::ZERO; 3];
         let (lo, hi) = (list.offsets[i] as usize, list.offsets[i + 1] as usize);
-        for &e in &list.incidence[lo..hi] {
-            let s = (e & !INCIDENCE_B) as usize;
+        for (&s, &o) in list.incidence[lo..hi].iter().zip(&list.incidence_other[lo..hi]) {
+            let (s, o) = ((s & !INCIDENCE_B) as usize, o as usize);
             // Seen from node i: d = x_other - x_i. For end b this is the exact
             // negation of end a's d, so the force is the exact negation too.
-            let o = if e & INCIDENCE_B == 0 { list.b[s] } else { list.a[s] } as usize;
             let d = [x.x[o] - x.x[i], x.y[o] - x.y[i], x.z[o] - x.z[i]];
             let dv = [v.x[o] - v.x[i], v.y[o] - v.y[i], v.z[o] - v.z[i]];
             let fs = spring_force(d, dv, list.k[s], list.rest[s], list.c[s]);

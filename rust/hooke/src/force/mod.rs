@@ -10,6 +10,7 @@
 
 pub(crate) mod list;
 pub(crate) mod stencil;
+mod stencil_avx512;
 
 use crate::{Real, model::SpringParams};
 

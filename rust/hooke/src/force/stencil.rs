@@ -19,32 +19,39 @@ use crate::model::GridSprings;
 use crate::simd::multiversion;
 use crate::{Model, Real, Vec3s};
 
+/// Bands per worker thread: a few, so a slow core does not hold the others up
+/// (each band recomputes two rows above it, 2·bands/h extra work).
+const BANDS_PER_WORKER: usize = 4;
+
 /// Rolling per-row spring buffers of one band.
 #[derive(Default)]
 pub(crate) struct RowScratch<T> {
     /// (i)-(i+1) at `[i+1]`, zero at 0 and w.
-    h: Vec3s<T>,
+    pub(super) h: Vec3s<T>,
     /// (i)-(i+2) at `[i+2]`, zero at 0, 1, w, w+1.
-    bh: Vec3s<T>,
+    pub(super) bh: Vec3s<T>,
     /// (i,j)-(i,j+1) at `[i]`, by row parity.
-    v: [Vec3s<T>; 2],
+    pub(super) v: [Vec3s<T>; 2],
     /// (i,j)-(i+1,j+1) at `[i+1]`, by row parity.
-    d: [Vec3s<T>; 2],
+    pub(super) d: [Vec3s<T>; 2],
     /// (i+1,j)-(i,j+1) at `[i+1]`, by row parity.
-    a: [Vec3s<T>; 2],
+    pub(super) a: [Vec3s<T>; 2],
     /// (i,j)-(i,j+2) at `[i]`, by row mod 3.
-    bv: [Vec3s<T>; 3],
+    pub(super) bv: [Vec3s<T>; 3],
     /// Accelerations of the block being filled.
-    acc: Vec3s<T>,
+    pub(super) acc: Vec3s<T>,
     w: usize,
+    /// Which kernel's buffer conventions the buffers hold (they differ in padding).
+    kernel: u8,
 }
 
 impl<T: Real> RowScratch<T> {
-    fn fit(&mut self, w: usize, block_rows: usize) {
-        if self.w == w && self.acc.len() == w * block_rows {
+    fn fit(&mut self, w: usize, block_rows: usize, kernel: u8) {
+        if self.w == w && self.acc.len() == w * block_rows && self.kernel == kernel {
             return;
         }
         self.w = w;
+        self.kernel = kernel;
         self.h = Vec3s::zeros(w + 1);
         self.bh = Vec3s::zeros(w + 2);
         self.v = [Vec3s::zeros(w), Vec3s::zeros(w)];
@@ -75,7 +82,7 @@ impl<T: Real> Stencil<T> {
         min_parallel: usize,
     ) {
         let n = g.w * g.h;
-        let bands = if n < min_parallel { 1 } else { exec.workers().min(g.h) };
+        let bands = if n < min_parallel { 1 } else { (exec.workers() * BANDS_PER_WORKER).min(g.h) };
         while self.scratch.len() < bands {
             self.scratch.push(Mutex::default());
         }
@@ -84,7 +91,17 @@ impl<T: Real> Stencil<T> {
         exec.run(bands, &|band| {
             let rows = g.h * band / bands..g.h * (band + 1) / bands;
             let mut s = scratch[band].lock().unwrap_or_else(|e| e.into_inner());
-            s.fit(g.w, block_rows);
+            #[cfg(target_arch = "x86_64")]
+            let ns = if super::stencil_avx512::applies::<T>() {
+                s.fit(g.w, block_rows, 2);
+                super::stencil_avx512::band(model, g, x, v, rows, block_rows, &mut s, update)
+            } else {
+                s.fit(g.w, block_rows, 1);
+                band_rows(model, g, x, v, rows, block_rows, &mut s, update)
+            };
+            #[cfg(not(target_arch = "x86_64"))]
+            s.fit(g.w, block_rows, 1);
+            #[cfg(not(target_arch = "x86_64"))]
             let ns = band_rows(model, g, x, v, rows, block_rows, &mut s, update);
             update_ns.fetch_add(ns, Ordering::Relaxed);
         });

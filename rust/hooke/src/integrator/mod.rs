@@ -5,11 +5,13 @@
 //! shared finishing step ([`Finish`], [`advance`]): drag, floor contact, time.
 
 mod euler;
+mod implicit;
 mod midpoint;
 mod rk4;
 mod verlet;
 
 pub use euler::SymplecticEuler;
+pub use implicit::ImplicitEuler;
 pub use midpoint::Midpoint;
 pub use rk4::Rk4;
 pub use verlet::VelocityVerlet;
@@ -29,11 +31,20 @@ pub enum IntegratorKind {
     Rk4,
     /// Velocity Verlet with a velocity predictor for damping forces. Second order, one eval.
     Verlet,
+    /// Linearised implicit Euler (Baraff–Witkin) with matrix-free conjugate
+    /// gradients: first order, stable at large steps. One eval plus CG passes.
+    Implicit,
 }
 
 impl IntegratorKind {
-    pub const ALL: [IntegratorKind; 4] =
-        [IntegratorKind::Euler, IntegratorKind::Midpoint, IntegratorKind::Rk4, IntegratorKind::Verlet];
+    /// Every integrator, the paper's three first.
+    pub const ALL: [IntegratorKind; 5] = [
+        IntegratorKind::Euler,
+        IntegratorKind::Midpoint,
+        IntegratorKind::Rk4,
+        IntegratorKind::Verlet,
+        IntegratorKind::Implicit,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -41,6 +52,7 @@ impl IntegratorKind {
             IntegratorKind::Midpoint => "midpoint",
             IntegratorKind::Rk4 => "rk4",
             IntegratorKind::Verlet => "verlet",
+            IntegratorKind::Implicit => "implicit",
         }
     }
 
@@ -51,16 +63,17 @@ impl IntegratorKind {
     /// Order of accuracy (global error ~ dt^order).
     pub fn order(self) -> u32 {
         match self {
-            IntegratorKind::Euler => 1,
+            IntegratorKind::Euler | IntegratorKind::Implicit => 1,
             IntegratorKind::Midpoint | IntegratorKind::Verlet => 2,
             IntegratorKind::Rk4 => 4,
         }
     }
 
-    /// Force evaluations per step (Verlet reuses the last one after its first step).
+    /// Force evaluations per step (Verlet reuses the last one after its first
+    /// step; implicit adds its conjugate-gradient passes, which are not evaluations).
     pub fn evals_per_step(self) -> u32 {
         match self {
-            IntegratorKind::Euler | IntegratorKind::Verlet => 1,
+            IntegratorKind::Euler | IntegratorKind::Verlet | IntegratorKind::Implicit => 1,
             IntegratorKind::Midpoint => 2,
             IntegratorKind::Rk4 => 4,
         }
@@ -73,6 +86,7 @@ impl IntegratorKind {
             IntegratorKind::Midpoint => Box::<Midpoint<T>>::default(),
             IntegratorKind::Rk4 => Box::<Rk4<T>>::default(),
             IntegratorKind::Verlet => Box::<VelocityVerlet<T>>::default(),
+            IntegratorKind::Implicit => Box::<ImplicitEuler<T>>::default(),
         }
     }
 }

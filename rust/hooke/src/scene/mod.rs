@@ -4,11 +4,9 @@
 //! validates once, returning `Result<Scene, SceneError>`.
 
 mod cloth;
-#[cfg(any())]
 mod tet;
 
 pub use cloth::ClothSpec;
-#[cfg(any())]
 pub use tet::{DropSpec, TetMaterial, TetSpec};
 
 use crate::{Model, Real, State};
@@ -40,6 +38,8 @@ pub enum SceneError {
     InvalidParameter { name: &'static str, value: f64, reason: &'static str },
     #[error("{what} needs about {need_mb} MB but only {available_mb} MB of memory is available")]
     TooLarge { what: String, need_mb: u64, available_mb: u64 },
+    #[error(transparent)]
+    Mesh(#[from] hooke_mesh::MeshError),
 }
 
 /// Checks a parameter is finite and > 0.

@@ -1,0 +1,315 @@
+//! `hooke bench`: time one or more (scene, integrator, backend) runs.
+
+use std::time::{Duration, Instant};
+
+use clap::Args;
+use hooke::{IntegratorKind, Layout, Real, Scene, SimdLevel, Simulation};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+
+use crate::error::CliError;
+use crate::rss;
+use crate::scenes::{self, SceneArgs, SceneLabel};
+
+#[derive(Args, Clone, Debug)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// euler | midpoint | rk4 | verlet | all
+    #[arg(long, default_value = "euler")]
+    pub integrator: String,
+    /// serial | threads | paper-mutex | gpu | gpu-hybrid | all
+    #[arg(long, default_value = "serial")]
+    pub backend: String,
+    /// Timed steps (after the check steps)
+    #[arg(long, default_value_t = 100)]
+    pub steps: u64,
+    /// Steps from the initial state before sum_xyz and sum_y are taken
+    #[arg(long, default_value_t = 100)]
+    pub check_steps: u64,
+    /// Worker threads for threads and paper-mutex (default: every core)
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Force layout: stencil | pairs | gather | colored (default: the fastest for the scene)
+    #[arg(long)]
+    pub layout: Option<String>,
+    /// Split scenes across threads only from this many nodes (default: the built-in threshold; 0 always splits)
+    #[arg(long)]
+    pub min_parallel: Option<usize>,
+    /// Scalar type: f32 (default) or f64
+    #[arg(long, default_value = "f32")]
+    pub precision: String,
+    /// Time step in seconds (default: the scene's)
+    #[arg(long, allow_negative_numbers = true)]
+    pub dt: Option<f64>,
+    /// One JSON object per run, one per line
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One benchmark result (the `--json` contract of DESIGN §5).
+#[derive(Clone, Debug, Serialize)]
+pub struct Record {
+    pub scene: String,
+    pub size: String,
+    pub nodes: usize,
+    pub springs: usize,
+    pub springs_paper: usize,
+    pub integrator: String,
+    pub backend: String,
+    pub threads: usize,
+    pub layout: String,
+    pub precision: String,
+    pub simd: String,
+    pub dt: f64,
+    pub steps: u64,
+    pub check_steps: u64,
+    /// Median wall time of one step, ms.
+    pub ms_per_step: f64,
+    /// Fastest step, ms.
+    pub ms_min: f64,
+    /// Median time per step in spring forces, ms.
+    pub force_ms: f64,
+    /// Median time per step in integrator updates, ms.
+    pub integrate_ms: f64,
+    pub force_evals_per_step: f64,
+    pub sum_xyz: f64,
+    pub sum_y: f64,
+    pub peak_rss_mb: Option<f64>,
+    pub adapter: Option<String>,
+}
+
+/// Timings of a run of steps.
+#[derive(Clone, Copy, Debug)]
+pub struct Timing {
+    pub median_ms: f64,
+    pub min_ms: f64,
+    pub force_ms: f64,
+    pub integrate_ms: f64,
+    pub evals_per_step: f64,
+    pub steps: u64,
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 { v[m] } else { 0.5 * (v[m - 1] + v[m]) }
+}
+
+/// Times `steps` steps (or fewer once `budget` is spent, but at least `min_steps`),
+/// checking for blow-up at the end.
+pub fn time_steps<T: Real>(
+    sim: &mut Simulation<T>,
+    steps: u64,
+    min_steps: u64,
+    budget: Option<Duration>,
+    pb: &ProgressBar,
+) -> Result<Timing, CliError> {
+    // Warm caches, scratch buffers and the thread pool.
+    sim.step();
+    sim.take_times();
+    let (mut total, mut force, mut integ) = (Vec::new(), Vec::new(), Vec::new());
+    let mut evals = 0;
+    let start = Instant::now();
+    let mut done = 0;
+    while done < steps {
+        let t = Instant::now();
+        sim.step();
+        total.push(t.elapsed().as_secs_f64() * 1e3);
+        let p = sim.take_times();
+        force.push(p.force.as_secs_f64() * 1e3);
+        integ.push(p.integrate.as_secs_f64() * 1e3);
+        evals += p.evals;
+        done += 1;
+        pb.inc(1);
+        if done >= min_steps && budget.is_some_and(|b| start.elapsed() > b) {
+            break;
+        }
+    }
+    sim.check()?;
+    let min_ms = total.iter().copied().fold(f64::INFINITY, f64::min);
+    Ok(Timing {
+        median_ms: median(&mut total),
+        min_ms,
+        force_ms: median(&mut force),
+        integrate_ms: median(&mut integ),
+        evals_per_step: evals as f64 / done.max(1) as f64,
+        steps: done,
+    })
+}
+
+/// A progress bar on a terminal, nothing otherwise.
+pub fn progress(len: u64, quiet: bool, msg: String) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::new(len);
+    pb.set_style(
+        ProgressStyle::with_template("{spinner} {msg:40} [{bar:30}] {pos}/{len} {elapsed}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    pb.set_message(msg);
+    pb
+}
+
+/// Parses an integrator list (`all` = every one).
+pub fn integrators(s: &str) -> Result<Vec<IntegratorKind>, CliError> {
+    if s == "all" {
+        return Ok(IntegratorKind::ALL.to_vec());
+    }
+    IntegratorKind::parse(s).map(|k| vec![k]).ok_or_else(|| {
+        let names: Vec<_> = IntegratorKind::ALL.iter().map(|k| k.name()).collect();
+        CliError::option("--integrator", format!("{s}: expected one of {}, or all", names.join(", ")))
+    })
+}
+
+/// Parses a backend list (`all` = every one that runs here).
+pub fn backends(s: &str) -> Result<Vec<&'static str>, CliError> {
+    if s == "all" {
+        return Ok(scenes::BACKENDS.into_iter().filter(|b| scenes::unavailable(b).is_none()).collect());
+    }
+    scenes::BACKENDS.into_iter().find(|b| *b == s).map(|b| vec![b]).ok_or_else(|| {
+        CliError::option("--backend", format!("{s}: expected one of {}, or all", scenes::BACKENDS.join(", ")))
+    })
+}
+
+pub fn parse_layout(s: Option<&str>) -> Result<Option<Layout>, CliError> {
+    s.map(|s| {
+        Layout::ALL
+            .into_iter()
+            .find(|l| l.name() == s)
+            .ok_or_else(|| CliError::option("--layout", format!("{s}: expected stencil, pairs, gather or colored")))
+    })
+    .transpose()
+}
+
+/// Runs `hooke bench`.
+pub fn run(args: &BenchArgs) -> Result<(), CliError> {
+    let ints = integrators(&args.integrator)?;
+    let backs = backends(&args.backend)?;
+    let layout = parse_layout(args.layout.as_deref())?;
+    let threads = args.threads.unwrap_or_else(scenes::default_threads);
+    if threads == 0 {
+        return Err(CliError::option("--threads", "must be at least 1"));
+    }
+    if let Some(dt) = args.dt {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(CliError::option("--dt", format!("{dt}: must be a finite number > 0")));
+        }
+    }
+    for b in &backs {
+        if let Some(reason) = scenes::unavailable(b) {
+            return Err(CliError::BackendUnavailable { backend: b.to_string(), reason });
+        }
+    }
+    let label = args.scene.label();
+    match args.precision.as_str() {
+        "f32" => run_all::<f32>(args, &label, &ints, &backs, threads, layout),
+        "f64" => run_all::<f64>(args, &label, &ints, &backs, threads, layout),
+        other => Err(CliError::option("--precision", format!("{other}: expected f32 or f64"))),
+    }
+}
+
+fn run_all<T: Real>(
+    args: &BenchArgs,
+    label: &SceneLabel,
+    ints: &[IntegratorKind],
+    backs: &[&str],
+    threads: usize,
+    layout: Option<Layout>,
+) -> Result<(), CliError> {
+    if !args.json {
+        println!(
+            "{:<8} {:<10} {:>8} {:>9} {:<9} {:<12} {:>3} {:>10} {:>9} {:>9} {:>16}",
+            "scene", "size", "nodes", "springs", "integr.", "backend", "thr", "ms/step", "force", "integr.", "sum_y"
+        );
+    }
+    for &kind in ints {
+        for &back in backs {
+            rss::reset_peak();
+            let scene = args.scene.build::<T>()?;
+            let rec = bench_one(args, label, scene, kind, back, threads, layout)?;
+            if args.json {
+                println!("{}", serde_json::to_string(&rec).unwrap_or_default());
+            } else {
+                println!(
+                    "{:<8} {:<10} {:>8} {:>9} {:<9} {:<12} {:>3} {:>10.4} {:>9.4} {:>9.4} {:>16.9}",
+                    rec.scene,
+                    rec.size,
+                    rec.nodes,
+                    rec.springs,
+                    rec.integrator,
+                    rec.backend,
+                    rec.threads,
+                    rec.ms_per_step,
+                    rec.force_ms,
+                    rec.integrate_ms,
+                    rec.sum_y
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+fn bench_one<T: Real>(
+    args: &BenchArgs,
+    label: &SceneLabel,
+    scene: Scene<T>,
+    kind: IntegratorKind,
+    back: &str,
+    threads: usize,
+    layout: Option<Layout>,
+) -> Result<Record, CliError> {
+    let backend = scenes::make_backend::<T>(back, threads, layout, args.min_parallel)?;
+    let nodes = scene.model.node_count();
+    let springs = scene.model.spring_count();
+    let layout_name = match back {
+        "paper-mutex" => "pairs-mutex".to_string(),
+        _ => hooke::Cpu::<T>::serial().with_layout(layout).layout_for(&scene.model)?.name().to_string(),
+    };
+    let used_threads = backend.threads();
+    let mut sim = Simulation::new(scene, kind, backend, args.dt)?;
+    let pb = progress(
+        args.check_steps + args.steps + 1,
+        args.json,
+        format!("{} {} {} {back}", label.scene, label.size, kind.name()),
+    );
+    for _ in 0..args.check_steps {
+        sim.step();
+        pb.inc(1);
+    }
+    sim.check()?;
+    let sums = sim.state().pos.sum_f64();
+    let timing = time_steps(&mut sim, args.steps, args.steps, None, &pb)?;
+    pb.finish_and_clear();
+    Ok(Record {
+        scene: label.scene.clone(),
+        size: label.size.clone(),
+        nodes,
+        springs,
+        springs_paper: 2 * springs,
+        integrator: kind.name().into(),
+        backend: back.into(),
+        threads: used_threads,
+        layout: layout_name,
+        precision: T::NAME.into(),
+        simd: SimdLevel::current().name().into(),
+        dt: sim.dt(),
+        steps: timing.steps,
+        check_steps: args.check_steps,
+        ms_per_step: timing.median_ms,
+        ms_min: timing.min_ms,
+        force_ms: timing.force_ms,
+        integrate_ms: timing.integrate_ms,
+        force_evals_per_step: timing.evals_per_step,
+        sum_xyz: sums.iter().sum(),
+        sum_y: sums[1],
+        peak_rss_mb: rss::peak_mb(),
+        adapter: None,
+    })
+}

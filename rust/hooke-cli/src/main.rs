@@ -1,0 +1,43 @@
+//! The `hooke` command: benchmarks, the paper's tables, studies.
+
+mod bench;
+mod error;
+mod paper;
+mod rss;
+mod scenes;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "hooke", version, about = "Mass-spring simulation: benchmarks, the paper's tables, studies")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Time scenes × integrators × backends
+    Bench(bench::BenchArgs),
+    /// Rerun the paper's Table 1 or 3 here, beside the paper's numbers
+    Paper(paper::PaperArgs),
+}
+
+fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Bench(a) => bench::run(a),
+        Command::Paper(a) => paper::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            log::debug!("{e:?}");
+            eprintln!("hooke: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

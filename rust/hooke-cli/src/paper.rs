@@ -1,0 +1,238 @@
+//! `hooke paper`: the paper's Tables 1 and 3 rerun here, beside its Nexus 7 numbers.
+
+use std::collections::BTreeMap;
+use std::time::Duration;
+
+use clap::Args;
+use hooke::{IntegratorKind, Simulation};
+use serde::{Deserialize, Serialize};
+
+use crate::bench::{progress, time_steps};
+use crate::error::CliError;
+use crate::scenes::{self, SceneArgs};
+
+#[derive(Args, Clone, Debug)]
+pub struct PaperArgs {
+    /// 1 (cloth) or 3 (multi-body drops)
+    #[arg(long)]
+    pub table: u32,
+    /// Backends to run, comma-separated (default: every one that runs here)
+    #[arg(long, default_value = "all")]
+    pub backends: String,
+    /// Most timed steps per cell
+    #[arg(long, default_value_t = 200)]
+    pub steps: u64,
+    /// Wall-time budget per cell, seconds (at least 5 steps are always timed)
+    #[arg(long, default_value_t = 0.4)]
+    pub budget: f64,
+    /// Worker threads (default: every core)
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Only these sizes (comma-separated, e.g. 50x50,200x200)
+    #[arg(long)]
+    pub sizes: Option<String>,
+    /// JSON, one object per row
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Deserialize)]
+struct PaperTables {
+    table1_cloth: PaperTable,
+    table3_mass_spring: PaperTable,
+}
+
+#[derive(Deserialize)]
+struct PaperTable {
+    #[serde(alias = "grid")]
+    #[serde(default)]
+    grid: Vec<String>,
+    nodes: Vec<usize>,
+    springs_paper: Vec<usize>,
+    /// integrator -> backend -> ms per size
+    ms: BTreeMap<String, BTreeMap<String, Vec<f64>>>,
+}
+
+/// One row: a size and an integrator, ours beside the paper's.
+#[derive(Serialize)]
+pub struct Row {
+    pub table: u32,
+    pub size: String,
+    pub nodes: usize,
+    pub springs: usize,
+    pub springs_paper: usize,
+    pub paper_nodes: usize,
+    pub paper_springs: usize,
+    pub integrator: String,
+    /// Our ms per step by backend.
+    pub ours: BTreeMap<String, f64>,
+    /// The paper's ms per step by its column name (cpu, threads, gpu / gpu_threads).
+    pub paper: BTreeMap<String, f64>,
+    /// Paper's time / ours for matching columns (serial vs cpu, threads vs threads, ...).
+    pub speedup: BTreeMap<String, f64>,
+}
+
+const PAPER_JSON: &str = include_str!("hong2016-tables.json");
+
+/// Paper column that an our backend is compared with.
+fn paper_column(table: u32, backend: &str) -> &'static str {
+    match (table, backend) {
+        (_, "serial") => "cpu",
+        (_, "threads" | "paper-mutex") => "threads",
+        (1, _) => "gpu",
+        _ => "gpu_threads",
+    }
+}
+
+fn paper_integrator(kind: IntegratorKind) -> &'static str {
+    match kind {
+        IntegratorKind::Euler => "semi_euler",
+        IntegratorKind::Midpoint => "midpoint",
+        _ => "rk4",
+    }
+}
+
+pub fn run(args: &PaperArgs) -> Result<(), CliError> {
+    let tables: PaperTables = serde_json::from_str(PAPER_JSON)
+        .map_err(|e| CliError::option("--table", format!("built-in paper data: {e}")))?;
+    let (table, scene) = match args.table {
+        1 => (&tables.table1_cloth, "cloth"),
+        3 => (&tables.table3_mass_spring, "drop"),
+        t => return Err(CliError::option("--table", format!("{t}: the paper's timing tables are 1 and 3"))),
+    };
+    if !(args.budget.is_finite() && args.budget >= 0.0) {
+        return Err(CliError::option("--budget", format!("{}: must be a number of seconds >= 0", args.budget)));
+    }
+    let threads = args.threads.unwrap_or_else(scenes::default_threads);
+    let backends = if args.backends == "all" {
+        crate::bench::backends("all")?
+    } else {
+        args.backends
+            .split(',')
+            .map(|b| crate::bench::backends(b.trim()).map(|v| v[0]))
+            .collect::<Result<Vec<_>, _>>()?
+    };
+    for b in &backends {
+        if let Some(reason) = scenes::unavailable(b) {
+            return Err(CliError::BackendUnavailable { backend: b.to_string(), reason });
+        }
+    }
+    let sizes: Vec<String> =
+        if scene == "cloth" { table.grid.clone() } else { table.nodes.iter().map(|n| n.to_string()).collect() };
+    let wanted: Option<Vec<String>> = args.sizes.as_ref().map(|s| s.split(',').map(|t| t.trim().to_string()).collect());
+    if let Some(w) = &wanted {
+        if let Some(bad) = w.iter().find(|s| !sizes.contains(s)) {
+            return Err(CliError::option("--sizes", format!("{bad}: the paper's sizes are {}", sizes.join(", "))));
+        }
+    }
+    let ints = [IntegratorKind::Euler, IntegratorKind::Midpoint, IntegratorKind::Rk4];
+    let picked: Vec<usize> =
+        (0..sizes.len()).filter(|i| wanted.as_ref().is_none_or(|w| w.contains(&sizes[*i]))).collect();
+    let cells = (picked.len() * ints.len() * backends.len()) as u64;
+    let overall = progress(cells, args.json, format!("paper table {}", args.table));
+    let mut rows = Vec::new();
+    for &i in &picked {
+        let args_scene = SceneArgs {
+            scene: scene.into(),
+            size: Some(sizes[i].clone()),
+            mesh: None,
+            stiffness: None,
+            damping: None,
+            mass: None,
+        };
+        let base = args_scene.build::<f32>()?;
+        for kind in ints {
+            let mut ours = BTreeMap::new();
+            for &back in &backends {
+                overall.set_message(format!("{} {} {back}", sizes[i], kind.name()));
+                let backend = scenes::make_backend::<f32>(back, threads, None, None)?;
+                let mut sim = Simulation::new(base.clone(), kind, backend, None)?;
+                let t = time_steps(
+                    &mut sim,
+                    args.steps,
+                    5,
+                    Some(Duration::from_secs_f64(args.budget)),
+                    &indicatif::ProgressBar::hidden(),
+                )?;
+                ours.insert(back.to_string(), t.median_ms);
+                overall.inc(1);
+            }
+            let pcols = &table.ms[paper_integrator(kind)];
+            let paper: BTreeMap<String, f64> = pcols.iter().map(|(k, v)| (k.clone(), v[i])).collect();
+            let speedup = ours
+                .iter()
+                .filter_map(|(b, ms)| paper.get(paper_column(args.table, b)).map(|p| (b.clone(), p / ms)))
+                .collect();
+            let springs = base.model.spring_count();
+            rows.push(Row {
+                table: args.table,
+                size: sizes[i].clone(),
+                nodes: base.model.node_count(),
+                springs,
+                springs_paper: 2 * springs,
+                paper_nodes: table.nodes[i],
+                paper_springs: table.springs_paper[i],
+                integrator: kind.name().into(),
+                ours,
+                paper,
+                speedup,
+            });
+        }
+    }
+    overall.finish_and_clear();
+    if args.json {
+        for r in &rows {
+            println!("{}", serde_json::to_string(r).unwrap_or_default());
+        }
+    } else {
+        print_markdown(args.table, &backends, &rows);
+    }
+    Ok(())
+}
+
+fn print_markdown(table: u32, backends: &[&str], rows: &[Row]) {
+    let title = if table == 1 { "Table 1: cloth" } else { "Table 3: multi-body drop" };
+    println!("### {title}, ms per step: this machine beside the paper's Nexus 7 (2013)\n");
+    let mut head = String::from("| size | nodes (paper) | springs: unique / paper count (paper) | integrator |");
+    let mut rule = String::from("|---|---:|---:|---|");
+    for b in backends {
+        head += &format!(" {b} |");
+        rule += "---:|";
+    }
+    let pcols: Vec<&String> = rows.first().map(|r| r.paper.keys().collect()).unwrap_or_default();
+    for p in &pcols {
+        head += &format!(" paper {p} |");
+        rule += "---:|";
+    }
+    for b in backends {
+        head += &format!(" × {b} vs paper {} |", paper_column(table, b));
+        rule += "---:|";
+    }
+    println!("{head}\n{rule}");
+    for r in rows {
+        let mut line = format!(
+            "| {} | {} ({}) | {} / {} ({}) | {} |",
+            r.size, r.nodes, r.paper_nodes, r.springs, r.springs_paper, r.paper_springs, r.integrator
+        );
+        for b in backends {
+            line += &format!(" {} |", fmt_ms(r.ours.get(*b).copied()));
+        }
+        for p in &pcols {
+            line += &format!(" {} |", fmt_ms(r.paper.get(*p).copied()));
+        }
+        for b in backends {
+            line += &r.speedup.get(*b).map_or(" – |".to_string(), |s| format!(" {s:.0}× |"));
+        }
+        println!("{line}");
+    }
+    println!();
+}
+
+fn fmt_ms(ms: Option<f64>) -> String {
+    match ms {
+        Some(m) if m >= 100.0 => format!("{m:.0}"),
+        Some(m) if m >= 1.0 => format!("{m:.2}"),
+        Some(m) => format!("{m:.4}"),
+        None => "–".into(),
+    }
+}

@@ -1,0 +1,435 @@
+//! Linearised implicit Euler (Baraff–Witkin), matrix-free conjugate gradients.
+
+use std::sync::Mutex;
+
+use super::{Finish, Integrator, IntegratorKind, advance, comp, fit};
+use crate::backend::{Backend, Block, Out};
+use crate::model::{SpringList, Springs};
+use crate::{Model, Real, State, Vec3s};
+
+/// Implicit Euler linearised once per step (Baraff & Witkin 1998):
+///
+/// `(M − h D − h² K) Δv = h (f₀ + h K v₀)`, `v₁ = v₀ + Δv`, `x₁ = x₀ + h v₁`,
+///
+/// with `K = ∂f/∂x` and `D = ∂f/∂v` of the springs at `(x₀, v₀)`. First order,
+/// and stable at any `dt` on the linear test equation (it damps the stiff
+/// modes instead of blowing up), which makes it the integrator for large steps.
+///
+/// - `K` per spring is `−(k uuᵀ + k max(0, 1 − L/l)(I − uuᵀ))`: the transverse
+///   (geometric) term is clamped at zero under compression, and the dashpot's
+///   dependence on `x` is dropped, as Baraff–Witkin do. Both keep the system
+///   matrix `A = M − hD − h²K` symmetric positive definite, so conjugate
+///   gradients apply. `D = −Σ c uuᵀ`.
+/// - Matrix-free: `A` is applied as a per-node gather over the spring list's
+///   incidence (each node writes only itself), run as element-wise passes of
+///   the backend, so it runs in every backend and threaded results are
+///   bit-identical to serial ones. The force `f₀` is one backend evaluation.
+/// - Pinned nodes are constrained: their `Δv` is zero and they drop out of `A`.
+/// - Jacobi-preconditioned CG, warm-started from the last step's `Δv` (scaled
+///   to the new `dt`), stopping at a fixed relative residual (`tolerance`, in
+///   the `D⁻¹` norm) or after `max_iterations`. Dot products are summed per
+///   block in f64 and added in block order (deterministic).
+/// - No allocation after the first step: all scratch lives here.
+pub struct ImplicitEuler<T> {
+    /// Relative CG residual to stop at. Default 1e-8 in f64, 1e-5 in f32.
+    pub tolerance: f64,
+    /// Most CG iterations per step. Default 1000.
+    pub max_iterations: usize,
+    /// A grid model's springs as a list, keyed by model version.
+    grid_list: Option<(u64, SpringList<T>)>,
+    /// Unit direction a → b of each spring at `x₀` (springs x 3).
+    spring_u: Vec3s<T>,
+    /// Per spring at `x₀`: `(h² k, h c, h² k max(0, 1 − L/l))` (springs x 3).
+    spring_coef: Vec3s<T>,
+    a0: Vec3s<T>,
+    dv: Vec3s<T>,
+    r: Vec3s<T>,
+    z: Vec3s<T>,
+    p: Vec3s<T>,
+    q: Vec3s<T>,
+    diag: Vec3s<T>,
+    /// Per-block partial sums `(block start, s₁, s₂)` of the current reduction.
+    partial: Mutex<Vec<(usize, f64, f64)>>,
+    /// Model version and dt the warm start `dv` belongs to.
+    warm: Option<(u64, f64)>,
+    /// CG iterations of the last step.
+    last_iterations: usize,
+    /// Operator applications (matrix-vector products) since creation.
+    matvecs: u64,
+}
+
+impl<T: Real> Default for ImplicitEuler<T> {
+    fn default() -> Self {
+        Self {
+            tolerance: if T::NAME == "f64" { 1e-8 } else { 1e-5 },
+            max_iterations: 1000,
+            grid_list: None,
+            spring_u: Vec3s::default(),
+            spring_coef: Vec3s::default(),
+            a0: Vec3s::default(),
+            dv: Vec3s::default(),
+            r: Vec3s::default(),
+            z: Vec3s::default(),
+            p: Vec3s::default(),
+            q: Vec3s::default(),
+            diag: Vec3s::default(),
+            partial: Mutex::new(Vec::new()),
+            warm: None,
+            last_iterations: 0,
+            matvecs: 0,
+        }
+    }
+}
+
+impl<T: Real> ImplicitEuler<T> {
+    /// CG iterations taken by the last step.
+    pub fn last_iterations(&self) -> usize {
+        self.last_iterations
+    }
+
+    /// Matrix-vector products (each about one spring pass) since creation.
+    pub fn matvecs(&self) -> u64 {
+        self.matvecs
+    }
+}
+
+/// The spring index of an incidence entry (bit 31 may flag the spring's `b` end).
+const SPRING_MASK: u32 = !(1 << 31);
+
+/// `Σ_s [q δ + (p − q)(u·δ) u]` with `δ = f_i − f_other` over the springs of node `i`:
+/// row `i` of the assembled spring block operator with axial `p` and transverse `q`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn gather<T: Real>(
+    list: &SpringList<T>,
+    u: &Vec3s<T>,
+    coef: &Vec3s<T>,
+    with_damping: bool,
+    f: &Vec3s<T>,
+    i: usize,
+    out: &mut [T; 3],
+) {
+    let (lo, hi) = (list.offsets[i] as usize, list.offsets[i + 1] as usize);
+    let fi = [f.x[i], f.y[i], f.z[i]];
+    let mut acc = [T::ZERO; 3];
+    for e in lo..hi {
+        let (s, other) = ((list.incidence[e] & SPRING_MASK) as usize, list.incidence_other[e] as usize);
+        let us = [u.x[s], u.y[s], u.z[s]];
+        let p = if with_damping { coef.x[s] + coef.y[s] } else { coef.x[s] };
+        let q = coef.z[s];
+        let d = [fi[0] - f.x[other], fi[1] - f.y[other], fi[2] - f.z[other]];
+        let ud = us[0] * d[0] + us[1] * d[1] + us[2] * d[2];
+        let pq = p - q;
+        for c in 0..3 {
+            acc[c] += q * d[c] + pq * ud * us[c];
+        }
+    }
+    *out = acc;
+}
+
+/// The spring part of the diagonal of `A` at node `i`: `Σ_s [q + (p − q) u_c²]`.
+#[inline(always)]
+fn diagonal<T: Real>(list: &SpringList<T>, u: &Vec3s<T>, coef: &Vec3s<T>, i: usize) -> [T; 3] {
+    let (lo, hi) = (list.offsets[i] as usize, list.offsets[i + 1] as usize);
+    let mut acc = [T::ZERO; 3];
+    for &s in &list.incidence[lo..hi] {
+        let s = (s & SPRING_MASK) as usize;
+        let us = [u.x[s], u.y[s], u.z[s]];
+        let (p, q) = (coef.x[s] + coef.y[s], coef.z[s]);
+        for c in 0..3 {
+            acc[c] += q + (p - q) * us[c] * us[c];
+        }
+    }
+    acc
+}
+
+/// Records one block's partial sums.
+fn push(partial: &Mutex<Vec<(usize, f64, f64)>>, start: usize, s1: f64, s2: f64) {
+    partial.lock().unwrap_or_else(|e| e.into_inner()).push((start, s1, s2));
+}
+
+impl<T: Real> ImplicitEuler<T> {
+    /// Sums the per-block partials in block order and clears them.
+    fn reduce(&self) -> (f64, f64) {
+        let mut p = self.partial.lock().unwrap_or_else(|e| e.into_inner());
+        p.sort_unstable_by_key(|e| e.0);
+        let s = p.iter().fold((0.0, 0.0), |acc, e| (acc.0 + e.1, acc.1 + e.2));
+        p.clear();
+        s
+    }
+}
+
+impl<T: Real> Integrator<T> for ImplicitEuler<T> {
+    fn kind(&self) -> IntegratorKind {
+        IntegratorKind::Implicit
+    }
+
+    fn step(&mut self, model: &Model<T>, backend: &mut dyn Backend<T>, s_in: &State<T>, s_out: &mut State<T>, dt: T) {
+        let n = s_in.node_count();
+        s_out.match_shape(s_in);
+        if let Springs::Grid(g) = &model.springs {
+            if self.grid_list.as_ref().is_none_or(|(ver, _)| *ver != model.version) {
+                self.grid_list = Some((model.version, g.to_list()));
+            }
+        }
+        let warm = match self.warm {
+            Some((ver, h_old)) if ver == model.version && self.dv.len() == n && h_old > 0.0 => {
+                Some(dt.to_f64() / h_old)
+            }
+            _ => None,
+        };
+        fit(&mut [&mut self.a0, &mut self.dv, &mut self.r, &mut self.z, &mut self.p, &mut self.q, &mut self.diag], n);
+        let list: &SpringList<T> = match &model.springs {
+            Springs::List(l) => l,
+            Springs::Grid(_) => &self.grid_list.as_ref().expect("just set").1,
+        };
+        let ns = list.len();
+        fit(&mut [&mut self.spring_u, &mut self.spring_coef], ns);
+        let (x0, v0) = (&s_in.pos, &s_in.vel);
+        let h = dt;
+        let h2 = dt * dt;
+
+        // 1. Spring directions and coefficients at x₀.
+        {
+            let (uo, co) = (Out::new(&mut self.spring_u), Out::new(&mut self.spring_coef));
+            backend.pass(ns, &|b: &mut Block| {
+                let r = b.range();
+                let [u, cf] = b.split([&uo, &co]);
+                for (j, s) in r.enumerate() {
+                    let (pa, pb) = (list.a[s] as usize, list.b[s] as usize);
+                    let d = [x0.x[pb] - x0.x[pa], x0.y[pb] - x0.y[pa], x0.z[pb] - x0.z[pa]];
+                    let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                    let k = list.k[s];
+                    if l > T::ZERO && l.is_finite() {
+                        let inv = T::ONE / l;
+                        let geo = T::ONE - list.rest[s] * inv;
+                        let geo = if geo > T::ZERO { geo } else { T::ZERO };
+                        for c in 0..3 {
+                            u[c][j] = d[c] * inv;
+                        }
+                        cf[0][j] = h2 * k;
+                        cf[1][j] = h * list.c[s];
+                        cf[2][j] = h2 * k * geo;
+                    } else {
+                        // No direction (coincident or non-finite ends): this spring adds nothing.
+                        for c in 0..3 {
+                            u[c][j] = if l.is_finite() { T::ZERO } else { l };
+                            cf[c][j] = T::ZERO;
+                        }
+                    }
+                }
+            });
+        }
+
+        // 2. Accelerations at (x₀, v₀): one backend evaluation.
+        {
+            let ao = Out::new(&mut self.a0);
+            backend.eval(model, x0, v0, &|b, a| {
+                let [o] = b.split([&ao]);
+                for c in 0..3 {
+                    o[c].copy_from_slice(a[c]);
+                }
+            });
+        }
+
+        // 3. Right-hand side b = h M a₀ − h² K̂ v₀ (K̂ = −K, positive
+        //    semi-definite), the diagonal of A, Δv rescaled (warm) or zeroed,
+        //    and r = b, z = r / diag, p = z. Partials: r·z and b·(b / diag).
+        let inv_mass = &model.node_inv_mass;
+        {
+            let (u, coef, a0) = (&self.spring_u, &self.spring_coef, &self.a0);
+            let (dvo, ro, zo, po, dgo) = (
+                Out::new(&mut self.dv),
+                Out::new(&mut self.r),
+                Out::new(&mut self.z),
+                Out::new(&mut self.p),
+                Out::new(&mut self.diag),
+            );
+            let partial = &self.partial;
+            let warm_scale = T::from_f64(warm.unwrap_or(0.0));
+            backend.pass(n, &|b: &mut Block| {
+                let r = b.range();
+                let start = r.start;
+                let [dv, rr, zz, pp, dg] = b.split([&dvo, &ro, &zo, &po, &dgo]);
+                let (mut rz, mut bb) = (0.0f64, 0.0f64);
+                for (j, i) in r.enumerate() {
+                    if inv_mass[i] <= T::ZERO {
+                        for c in 0..3 {
+                            dv[c][j] = T::ZERO;
+                            rr[c][j] = T::ZERO;
+                            zz[c][j] = T::ZERO;
+                            pp[c][j] = T::ZERO;
+                            dg[c][j] = T::ONE;
+                        }
+                        continue;
+                    }
+                    let m = T::ONE / inv_mass[i];
+                    let mut kv = [T::ZERO; 3];
+                    gather(list, u, coef, false, v0, i, &mut kv);
+                    let dd = diagonal(list, u, coef, i);
+                    for c in 0..3 {
+                        // A zero scale also clears NaN left by a failed step.
+                        dv[c][j] = if warm.is_some() { warm_scale * dv[c][j] } else { T::ZERO };
+                        let bc = h * m * comp(a0, c)[i] - kv[c];
+                        let diag = m + dd[c];
+                        let z = bc / diag;
+                        rr[c][j] = bc;
+                        dg[c][j] = diag;
+                        zz[c][j] = z;
+                        pp[c][j] = z;
+                        let bcf = bc.to_f64();
+                        bb += bcf * bcf / diag.to_f64();
+                        rz += bcf * z.to_f64();
+                    }
+                }
+                push(partial, start, rz, bb);
+            });
+        }
+        let (mut rz, bnorm) = self.reduce();
+        let tol2 = self.tolerance * self.tolerance * bnorm;
+        let mut iterations = 0;
+
+        // 3b. Warm start: r = b − A Δv, z = r / diag, p = z (Δv is complete now).
+        if warm.is_some() {
+            self.matvecs += 1;
+            let (u, coef, dv, dg) = (&self.spring_u, &self.spring_coef, &self.dv, &self.diag);
+            let (ro, zo, po) = (Out::new(&mut self.r), Out::new(&mut self.z), Out::new(&mut self.p));
+            let partial = &self.partial;
+            backend.pass(n, &|b: &mut Block| {
+                let r = b.range();
+                let start = r.start;
+                let [rr, zz, pp] = b.split([&ro, &zo, &po]);
+                let mut s = 0.0f64;
+                for (j, i) in r.enumerate() {
+                    if inv_mass[i] <= T::ZERO {
+                        continue;
+                    }
+                    let m = T::ONE / inv_mass[i];
+                    let mut ad = [T::ZERO; 3];
+                    gather(list, u, coef, true, dv, i, &mut ad);
+                    for c in 0..3 {
+                        let res = rr[c][j] - (m * comp(dv, c)[i] + ad[c]);
+                        rr[c][j] = res;
+                        let z = res / comp(dg, c)[i];
+                        zz[c][j] = z;
+                        pp[c][j] = z;
+                        s += res.to_f64() * z.to_f64();
+                    }
+                }
+                push(partial, start, s, 0.0);
+            });
+            rz = self.reduce().0;
+        }
+
+        // 4. Preconditioned conjugate gradients on A Δv = b.
+        while rz.is_finite() && rz > tol2 && iterations < self.max_iterations {
+            iterations += 1;
+            self.matvecs += 1;
+            // q = A p, partial p·q.
+            {
+                let (u, coef, p) = (&self.spring_u, &self.spring_coef, &self.p);
+                let qo = Out::new(&mut self.q);
+                let partial = &self.partial;
+                backend.pass(n, &|b: &mut Block| {
+                    let r = b.range();
+                    let start = r.start;
+                    let [qq] = b.split([&qo]);
+                    let mut s = 0.0f64;
+                    for (j, i) in r.enumerate() {
+                        if inv_mass[i] <= T::ZERO {
+                            for c in 0..3 {
+                                qq[c][j] = T::ZERO;
+                            }
+                            continue;
+                        }
+                        let m = T::ONE / inv_mass[i];
+                        let mut ap = [T::ZERO; 3];
+                        gather(list, u, coef, true, p, i, &mut ap);
+                        for c in 0..3 {
+                            let pc = comp(p, c)[i];
+                            let v = m * pc + ap[c];
+                            qq[c][j] = v;
+                            s += pc.to_f64() * v.to_f64();
+                        }
+                    }
+                    push(partial, start, s, 0.0);
+                });
+            }
+            let pq = self.reduce().0;
+            if !(pq > 0.0 && pq.is_finite()) {
+                break;
+            }
+            let alpha = T::from_f64(rz / pq);
+            // Δv += α p, r −= α q, z = r / diag; partial r·z.
+            {
+                let (p, q, dg) = (&self.p, &self.q, &self.diag);
+                let (dvo, ro, zo) = (Out::new(&mut self.dv), Out::new(&mut self.r), Out::new(&mut self.z));
+                let partial = &self.partial;
+                backend.pass(n, &|b: &mut Block| {
+                    let r = b.range();
+                    let start = r.start;
+                    let [dv, rr, zz] = b.split([&dvo, &ro, &zo]);
+                    let mut s = 0.0f64;
+                    for c in 0..3 {
+                        let (p, q, dg) = (&comp(p, c)[r.clone()], &comp(q, c)[r.clone()], &comp(dg, c)[r.clone()]);
+                        let (dv, rr, zz) = (&mut *dv[c], &mut *rr[c], &mut *zz[c]);
+                        for j in 0..r.len() {
+                            dv[j] += alpha * p[j];
+                            rr[j] -= alpha * q[j];
+                            zz[j] = rr[j] / dg[j];
+                            s += rr[j].to_f64() * zz[j].to_f64();
+                        }
+                    }
+                    push(partial, start, s, 0.0);
+                });
+            }
+            let rz_new = self.reduce().0;
+            if !(rz_new.is_finite()) || rz_new <= tol2 {
+                rz = rz_new;
+                break;
+            }
+            let beta = T::from_f64(rz_new / rz);
+            rz = rz_new;
+            // p = z + β p.
+            {
+                let z = &self.z;
+                let po = Out::new(&mut self.p);
+                backend.pass(n, &|b: &mut Block| {
+                    let r = b.range();
+                    let [pp] = b.split([&po]);
+                    for c in 0..3 {
+                        let z = &comp(z, c)[r.clone()];
+                        let pp = &mut *pp[c];
+                        for j in 0..r.len() {
+                            pp[j] = z[j] + beta * pp[j];
+                        }
+                    }
+                });
+            }
+        }
+        let _ = rz;
+        self.last_iterations = iterations;
+        self.warm = Some((model.version, dt.to_f64()));
+
+        // 5. v₁ = v₀ + Δv, x₁ = x₀ + h v₁, then drag and floor contact.
+        let fin = Finish::new(model, dt);
+        {
+            let dv = &self.dv;
+            let (xo, vo) = (Out::new(&mut s_out.pos), Out::new(&mut s_out.vel));
+            backend.pass(n, &|b: &mut Block| {
+                let r = b.range();
+                let [x1, v1] = b.split([&xo, &vo]);
+                for c in 0..3 {
+                    let (x0, v0, dv) = (&comp(x0, c)[r.clone()], &comp(v0, c)[r.clone()], &comp(dv, c)[r.clone()]);
+                    let (x1, v1) = (&mut *x1[c], &mut *v1[c]);
+                    for j in 0..r.len() {
+                        v1[j] = v0[j] + dv[j];
+                        x1[j] = x0[j] + h * v1[j];
+                    }
+                }
+                fin.apply(x1, v1);
+            });
+        }
+        advance(s_in, s_out, dt);
+    }
+}

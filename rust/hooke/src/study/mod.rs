@@ -1,0 +1,210 @@
+//! Accuracy and stability studies, and the time step derived from them.
+//!
+//! - [`spectrum`]: `ω_max` by power iteration on `M⁻¹K`, the Gershgorin bound,
+//!   the top mode's damping ratio.
+//! - [`stability`]: each integrator's bound on the test equation at `ω_max`,
+//!   and the largest stable dt measured by bisection (NaN-safe).
+//! - [`accuracy`]: work-precision runs against a converged float64 reference,
+//!   observed orders of convergence, the Pareto front.
+//! - [`auto_dt`]: a safe fraction of the bound, the apps' default time step;
+//!   [`real_time_factor`]: simulated seconds per wall second at that step.
+
+pub mod accuracy;
+pub mod spectrum;
+pub mod stability;
+
+use std::time::{Duration, Instant};
+
+pub use accuracy::{AccuracyConfig, AccuracyReport, Curve, Point, Recommendation, Reference};
+pub use spectrum::{PowerIteration, Spectrum, gershgorin, spectrum};
+pub use stability::{Bound, Prepared, StabilityConfig, StabilityResult, Trial, Verdict, bound, bound_for};
+
+use crate::backend::Backend;
+use crate::integrator::IntegratorKind;
+use crate::model::Springs;
+use crate::sim::{SimError, Simulation, TimeStep};
+use crate::{Model, Real, Scene, State, Vec3s};
+
+/// Fraction of an explicit integrator's stability bound the auto time step
+/// takes. The bound is for the rest state; a stretched cloth stiffens (its
+/// transverse stiffness `k(1 − L/l)` adds to `k uuᵀ`, up to 2x in `ω²` for
+/// a spring at twice its length), so the step keeps a factor of 2 in hand.
+pub const AUTO_SAFETY: f64 = 0.5;
+
+/// Implicit Euler's auto step, as `ω_max dt`: ten times the undamped explicit
+/// limit. It is stable at any step; beyond this its conjugate gradients need
+/// more iterations than the explicit steps it saves, and its damping of the
+/// stiff modes becomes visible.
+pub const AUTO_IMPLICIT_Y: f64 = 20.0;
+
+/// For an integrator with no stable step (undamped explicit midpoint), the
+/// auto step keeps its energy growth per step at `y⁴/4 = 1e-6`.
+pub const AUTO_NEVER_Y: f64 = 0.044_721_359_549_995_8; // (4e-6)^(1/4)
+
+/// The longest auto step: one display frame, s.
+pub const AUTO_MAX_DT: f64 = 1.0 / 60.0;
+
+/// The auto time step of `kind` on a model with spectrum `spec`, s.
+///
+/// A safe fraction of the integrator's safe bound (the test equation at
+/// every pairing of modal stiffness up to `ω_max` with modal damping up to
+/// the largest dashpot rate: [`bound_for`]; see [`AUTO_SAFETY`],
+/// [`AUTO_IMPLICIT_Y`], [`AUTO_NEVER_Y`]), capped at one frame. A model
+/// without springs gets one frame.
+pub fn auto_dt(kind: IntegratorKind, spec: &Spectrum) -> f64 {
+    let w = spec.w_max;
+    if !(w > 0.0 && w.is_finite()) {
+        return AUTO_MAX_DT;
+    }
+    let dt = match bound_for(kind, spec) {
+        Bound::Finite(dt) => AUTO_SAFETY * dt,
+        Bound::Never => AUTO_NEVER_Y / w,
+        Bound::Always => AUTO_IMPLICIT_Y / w,
+    };
+    dt.min(AUTO_MAX_DT)
+}
+
+/// The auto time step for a scene (spectrum at its initial positions), s.
+pub fn auto_dt_for<T: Real>(kind: IntegratorKind, scene: &Scene<T>) -> f64 {
+    auto_dt(kind, &spectrum(&scene.model, &scene.initial.pos, PowerIteration::default()))
+}
+
+/// Simulated seconds per wall second of one integrator at its auto step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RealTime {
+    pub integrator: IntegratorKind,
+    /// The auto time step used, s.
+    pub dt: f64,
+    /// Steps timed.
+    pub steps: u64,
+    /// Simulated time covered, s.
+    pub sim_seconds: f64,
+    /// Wall time taken, s.
+    pub wall_seconds: f64,
+    /// `sim_seconds / wall_seconds`: above 1 runs faster than real time.
+    pub factor: f64,
+}
+
+/// Runs `scene` with `kind` at its auto step on `backend` for about `budget`
+/// of wall time (at least 10 steps after one warm-up step) and reports the
+/// real-time factor.
+///
+/// For `hooke paper` and the README: `real_time_factor(&scene, kind,
+/// Box::new(Cpu::serial()), Duration::from_millis(500))`.
+///
+/// # Errors
+/// `Unstable` if the run blows up (it should not at the auto step).
+pub fn real_time_factor<T: Real>(
+    scene: &Scene<T>,
+    kind: IntegratorKind,
+    backend: Box<dyn Backend<T>>,
+    budget: Duration,
+) -> Result<RealTime, SimError> {
+    let mut sim = Simulation::with_time_step(scene.clone(), kind, backend, TimeStep::Auto)?;
+    sim.step();
+    let start = Instant::now();
+    let mut steps = 0u64;
+    while steps < 10 || start.elapsed() < budget {
+        sim.step();
+        steps += 1;
+    }
+    let wall = start.elapsed().as_secs_f64();
+    sim.check()?;
+    let dt: f64 = sim.dt();
+    Ok(RealTime {
+        integrator: kind,
+        dt,
+        steps,
+        sim_seconds: dt * steps as f64,
+        wall_seconds: wall,
+        factor: dt * steps as f64 / wall,
+    })
+}
+
+/// The model with gravity off (a new version).
+pub fn without_gravity<T: Real>(model: &Model<T>) -> Model<T> {
+    let mut m = model.clone();
+    m.gravity = [T::ZERO; 3];
+    m.version = Model::<T>::next_version();
+    m
+}
+
+/// The model with every dashpot and the air drag off (a new version).
+pub fn without_damping<T: Real>(model: &Model<T>) -> Model<T> {
+    let mut m = model.clone();
+    match &mut m.springs {
+        Springs::Grid(g) => {
+            g.structural.c = T::ZERO;
+            g.shear.c = T::ZERO;
+            g.bending.c = T::ZERO;
+        }
+        Springs::List(l) => l.c.iter_mut().for_each(|c| *c = T::ZERO),
+    }
+    m.drag = T::ZERO;
+    m.version = Model::<T>::next_version();
+    m
+}
+
+/// Kinetic energy of the free nodes, J.
+pub(crate) fn kinetic<T: Real>(model: &Model<T>, s: &State<T>) -> f64 {
+    (0..s.node_count())
+        .filter(|&i| model.node_inv_mass[i] > T::ZERO)
+        .map(|i| {
+            let v = s.vel.get(i);
+            0.5 * model.node_mass[i] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+        })
+        .sum()
+}
+
+/// A model's springs as f64 arrays, for energies and strains measured many times.
+pub(crate) struct SpringsF64 {
+    a: Vec<u32>,
+    b: Vec<u32>,
+    rest: Vec<f64>,
+    k: Vec<f64>,
+}
+
+impl SpringsF64 {
+    pub(crate) fn new<T: Real>(model: &Model<T>) -> Self {
+        let l = model.springs.as_list();
+        Self {
+            a: l.a.clone(),
+            b: l.b.clone(),
+            rest: l.rest.iter().map(|r| r.to_f64()).collect(),
+            k: l.k.iter().map(|k| k.to_f64()).collect(),
+        }
+    }
+
+    fn length<T: Real>(&self, pos: &Vec3s<T>, s: usize) -> f64 {
+        let (p, q) = (pos.get(self.a[s] as usize), pos.get(self.b[s] as usize));
+        ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2)).sqrt()
+    }
+
+    /// Elastic energy, J.
+    pub(crate) fn elastic<T: Real>(&self, pos: &Vec3s<T>) -> f64 {
+        (0..self.a.len())
+            .map(|s| {
+                let e = self.length(pos, s) - self.rest[s];
+                0.5 * self.k[s] * e * e
+            })
+            .sum()
+    }
+
+    /// Largest `|l/L − 1|` over the springs (NaN if any length is NaN).
+    pub(crate) fn max_strain<T: Real>(&self, pos: &Vec3s<T>) -> f64 {
+        let mut m = 0.0f64;
+        for s in 0..self.a.len() {
+            let e = (self.length(pos, s) / self.rest[s] - 1.0).abs();
+            if e.is_nan() {
+                return f64::NAN;
+            }
+            m = m.max(e);
+        }
+        m
+    }
+
+    /// Mean rest length, m.
+    pub(crate) fn mean_rest(&self) -> f64 {
+        if self.rest.is_empty() { 1.0 } else { self.rest.iter().sum::<f64>() / self.rest.len() as f64 }
+    }
+}
