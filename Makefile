@@ -4,7 +4,7 @@ CARGO ?= cargo
 export PATH := $(HOME)/.cargo/bin:$(PATH)
 HOOKE := target/release/hooke
 
-.PHONY: all setup build demo bench test test-fast lint android ios clean
+.PHONY: all setup build demo bench test test-fast lint gpu-deps android ios clean
 
 all: build
 
@@ -31,8 +31,20 @@ lint: setup
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --release --workspace --all-targets -- -D warnings
 
+# Lavapipe, Mesa's Vulkan driver on the CPU, so the GPU tests run without a GPU (apt-based systems).
+LVP_ICD := /usr/share/vulkan/icd.d/lvp_icd.x86_64.json
+gpu-deps:
+	@if [ -f $(LVP_ICD) ]; then echo "gpu-deps: lavapipe present"; \
+	elif command -v apt-get >/dev/null; then \
+	  sudo=$$([ "$$(id -u)" = 0 ] || echo sudo); \
+	  $$sudo apt-get install -y mesa-vulkan-drivers libvulkan1 || \
+	  { $$sudo apt-get update && $$sudo apt-get install -y mesa-vulkan-drivers libvulkan1; }; \
+	else echo "gpu-deps: no apt-get here; install a Vulkan driver (e.g. lavapipe) for the GPU tests"; fi
+
 # Every test: formatting, lints, unit/integration tests (release: the 1,000-step checks are real).
-test: lint
+# The GPU tests run on lavapipe where it is installed (NODEVICE_SELECT: no display probing).
+test: lint gpu-deps
+	if [ -f $(LVP_ICD) ]; then export WGPU_BACKEND=vulkan VK_ICD_FILENAMES=$(LVP_ICD) NODEVICE_SELECT=1; fi; \
 	RUST_BACKTRACE=0 $(CARGO) test --release --workspace
 
 # Quick iteration: the core's tests only.

@@ -196,10 +196,8 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     if threads == 0 {
         return Err(CliError::option("--threads", "must be at least 1"));
     }
-    if let Some(dt) = args.dt {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(CliError::option("--dt", format!("{dt}: must be a finite number > 0")));
-        }
+    if let Some(dt) = args.dt.filter(|dt| !(dt.is_finite() && *dt > 0.0)) {
+        return Err(CliError::option("--dt", format!("{dt}: must be a finite number > 0")));
     }
     for b in &backs {
         if let Some(reason) = scenes::unavailable(b) {
@@ -230,6 +228,10 @@ fn run_all<T: Real>(
     }
     for &kind in ints {
         for &back in backs {
+            // Pairs a GPU backend cannot run are skipped under `all`, an error when named.
+            if crate::gpu::unsupported::<T>(kind, back) && (args.integrator == "all" || args.backend == "all") {
+                continue;
+            }
             rss::reset_peak();
             let scene = args.scene.build::<T>()?;
             let rec = bench_one(args, label, scene, kind, back, threads, layout)?;
@@ -265,11 +267,15 @@ fn bench_one<T: Real>(
     threads: usize,
     layout: Option<Layout>,
 ) -> Result<Record, CliError> {
+    if back == "gpu" {
+        return crate::gpu::bench_gpu(args, label, scene, kind, layout);
+    }
     let backend = scenes::make_backend::<T>(back, threads, layout, args.min_parallel)?;
     let nodes = scene.model.node_count();
     let springs = scene.model.spring_count();
     let layout_name = match back {
         "paper-mutex" => "pairs-mutex".to_string(),
+        "gpu-hybrid" => crate::gpu::layout_name(&scene.model, layout)?,
         _ => hooke::Cpu::<T>::serial().with_layout(layout).layout_for(&scene.model)?.name().to_string(),
     };
     let used_threads = backend.threads();
@@ -310,6 +316,6 @@ fn bench_one<T: Real>(
         sum_xyz: sums.iter().sum(),
         sum_y: sums[1],
         peak_rss_mb: rss::peak_mb(),
-        adapter: None,
+        adapter: crate::gpu::adapter_for(back),
     })
 }

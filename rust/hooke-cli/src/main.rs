@@ -1,10 +1,14 @@
 //! The `hooke` command: benchmarks, the paper's tables, studies.
 
+mod accuracy;
 mod bench;
 mod error;
+mod gpu;
 mod paper;
+mod plot;
 mod rss;
 mod scenes;
+mod stability;
 
 use std::process::ExitCode;
 
@@ -23,6 +27,10 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Rerun the paper's Table 1 or 3 here, beside the paper's numbers
     Paper(paper::PaperArgs),
+    /// Work-precision: error against wall time and force evaluations per integrator and dt
+    Accuracy(accuracy::AccuracyArgs),
+    /// Largest stable dt per integrator (bisection) beside the bound from w_max
+    Stability(stability::StabilityArgs),
 }
 
 fn main() -> ExitCode {
@@ -31,6 +39,8 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Bench(a) => bench::run(a),
         Command::Paper(a) => paper::run(a),
+        Command::Accuracy(a) => accuracy::run(a),
+        Command::Stability(a) => stability::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -70,6 +70,8 @@ pub struct Row {
     pub paper: BTreeMap<String, f64>,
     /// Paper's time / ours for matching columns (serial vs cpu, threads vs threads, ...).
     pub speedup: BTreeMap<String, f64>,
+    /// The GPU adapter's name when a GPU backend ran.
+    pub adapter: Option<String>,
 }
 
 const PAPER_JSON: &str = include_str!("hong2016-tables.json");
@@ -105,7 +107,14 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
     }
     let threads = args.threads.unwrap_or_else(scenes::default_threads);
     let backends = if args.backends == "all" {
-        crate::bench::backends("all")?
+        // A CPU rasteriser (lavapipe) is for correctness, not for a timing table.
+        let software = crate::gpu::software_adapter();
+        if software && !args.json {
+            eprintln!(
+                "hooke paper: GPU backends skipped (the only adapter is a CPU rasteriser); name them with --backends"
+            );
+        }
+        crate::bench::backends("all")?.into_iter().filter(|b| !(software && b.starts_with("gpu"))).collect()
     } else {
         args.backends
             .split(',')
@@ -120,10 +129,8 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
     let sizes: Vec<String> =
         if scene == "cloth" { table.grid.clone() } else { table.nodes.iter().map(|n| n.to_string()).collect() };
     let wanted: Option<Vec<String>> = args.sizes.as_ref().map(|s| s.split(',').map(|t| t.trim().to_string()).collect());
-    if let Some(w) = &wanted {
-        if let Some(bad) = w.iter().find(|s| !sizes.contains(s)) {
-            return Err(CliError::option("--sizes", format!("{bad}: the paper's sizes are {}", sizes.join(", "))));
-        }
+    if let Some(bad) = wanted.iter().flatten().find(|s| !sizes.contains(s)) {
+        return Err(CliError::option("--sizes", format!("{bad}: the paper's sizes are {}", sizes.join(", "))));
     }
     let ints = [IntegratorKind::Euler, IntegratorKind::Midpoint, IntegratorKind::Rk4];
     let picked: Vec<usize> =
@@ -145,15 +152,15 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
             let mut ours = BTreeMap::new();
             for &back in &backends {
                 overall.set_message(format!("{} {} {back}", sizes[i], kind.name()));
-                let backend = scenes::make_backend::<f32>(back, threads, None, None)?;
-                let mut sim = Simulation::new(base.clone(), kind, backend, None)?;
-                let t = time_steps(
-                    &mut sim,
-                    args.steps,
-                    5,
-                    Some(Duration::from_secs_f64(args.budget)),
-                    &indicatif::ProgressBar::hidden(),
-                )?;
+                let budget = Some(Duration::from_secs_f64(args.budget));
+                // `gpu` is device-resident (not a core backend): timed in batches of steps.
+                let t = if back == "gpu" {
+                    crate::gpu::time_gpu(&base, kind, args.steps, 5, budget)?
+                } else {
+                    let backend = scenes::make_backend::<f32>(back, threads, None, None)?;
+                    let mut sim = Simulation::new(base.clone(), kind, backend, None)?;
+                    time_steps(&mut sim, args.steps, 5, budget, &indicatif::ProgressBar::hidden())?
+                };
                 ours.insert(back.to_string(), t.median_ms);
                 overall.inc(1);
             }
@@ -176,6 +183,7 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
                 ours,
                 paper,
                 speedup,
+                adapter: backends.iter().find_map(|b| crate::gpu::adapter_for(b)),
             });
         }
     }
@@ -193,6 +201,9 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
 fn print_markdown(table: u32, backends: &[&str], rows: &[Row]) {
     let title = if table == 1 { "Table 1: cloth" } else { "Table 3: multi-body drop" };
     println!("### {title}, ms per step: this machine beside the paper's Nexus 7 (2013)\n");
+    if let Some(adapter) = rows.iter().find_map(|r| r.adapter.as_deref()) {
+        println!("GPU adapter: {adapter}\n");
+    }
     let mut head = String::from("| size | nodes (paper) | springs: unique / paper count (paper) | integrator |");
     let mut rule = String::from("|---|---:|---:|---|");
     for b in backends {

@@ -138,7 +138,7 @@ pub const BACKENDS: [&str; 5] = ["serial", "threads", "paper-mutex", "gpu", "gpu
 /// Why a backend cannot run here, if it cannot.
 pub fn unavailable(backend: &str) -> Option<String> {
     match backend {
-        "gpu" | "gpu-hybrid" => Some("the GPU backends are not part of this build yet".into()),
+        "gpu" | "gpu-hybrid" => crate::gpu::unavailable(),
         _ => None,
     }
 }
@@ -164,6 +164,9 @@ pub fn make_backend<T: Real>(
         "serial" => Box::new(cpu(Cpu::serial())),
         "threads" => Box::new(cpu(Cpu::threads(threads)?)),
         "paper-mutex" => Box::new(PaperMutex::new(threads)?),
+        // `gpu` is not a core backend: bench and paper run it through crate::gpu.
+        "gpu" => return Err(crate::gpu::not_a_backend()),
+        "gpu-hybrid" => crate::gpu::hybrid::<T>(threads, layout, min_parallel)?,
         other => {
             return Err(CliError::option(
                 "--backend",

@@ -93,10 +93,12 @@ impl Guard {
         let mut worst = 0.0f64;
         for i in 0..x.len() {
             let v2 = (x[i] * x[i] + y[i] * y[i] + z[i] * z[i]).to_f64();
-            // `!(v2 <= worst)` also catches NaN.
-            if !(v2 <= worst) {
+            if v2.is_nan() {
+                return true;
+            }
+            if v2 > worst {
                 worst = v2;
-                if !(worst <= limit) {
+                if worst > limit {
                     return true;
                 }
             }
@@ -182,9 +184,20 @@ impl<T: Real> Simulation<T> {
     }
 
     /// The scene's stiffest mode at its initial positions (computed once).
+    ///
+    /// Power iteration costs a spring pass per iteration, so large scenes get
+    /// fewer: `4e7 / springs`, between 50 and 400 (the 700x500 cloth: 50, about
+    /// 1 s). Its Rayleigh quotient falls short of `ω_max` by about `1/(2n)` in
+    /// `ω²` after `n` iterations on the cloth: 0.5% in `ω` at 50, 0.1% at 400.
     pub fn spectrum(&self) -> &Spectrum {
-        self.spectrum
-            .get_or_init(|| study::spectrum(&self.scene.model, &self.scene.initial.pos, PowerIteration::default()))
+        self.spectrum.get_or_init(|| {
+            let springs = self.scene.model.spring_count().max(1) as f64;
+            let settings = PowerIteration {
+                max_iterations: (4e7 / springs).clamp(50.0, 400.0) as usize,
+                ..PowerIteration::default()
+            };
+            study::spectrum(&self.scene.model, &self.scene.initial.pos, settings)
+        })
     }
 
     /// A time step to suggest after a blow-up: the auto step for this
@@ -225,7 +238,9 @@ impl<T: Real> Simulation<T> {
         &*self.backend
     }
 
-    /// One step of `dt`.
+    /// One step of `dt`, unchecked (for timing loops): follow a run of steps
+    /// with [`Simulation::check`], or use [`Simulation::run`], which checks
+    /// once per frame.
     pub fn step(&mut self) {
         let (a, b) = self.states.split_at_mut(1);
         let (s_in, s_out) = if self.cur == 0 { (&a[0], &mut b[0]) } else { (&b[0], &mut a[0]) };
@@ -312,5 +327,79 @@ impl<T: Real> Simulation<T> {
     /// Total energy in joules: kinetic, gravitational and spring potential.
     pub fn energy(&self) -> f64 {
         crate::energy::total(&self.scene.model, self.state())
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Added for the FFI (issue 6, rust/hooke-ffi): append-only; edit above this
+// block as usual, and add new FFI needs below.
+// ---------------------------------------------------------------------------
+impl<T: Real> Simulation<T> {
+    /// Replaces the scene (a parameter change: stiffness, damping, drag,
+    /// gravity), keeping the current positions, velocities and time when the
+    /// node counts match and starting from the new scene's initial state
+    /// otherwise. The step is chosen again as before (`Auto` recomputes it
+    /// from the new scene's spectrum), and the runaway check is rebased.
+    /// [`Simulation::reset`] returns to the new scene's initial state.
+    ///
+    /// # Errors
+    /// `InvalidDt` when the step cannot be chosen for the new scene; the
+    /// simulation is unchanged then.
+    pub fn set_scene(&mut self, scene: Scene<T>) -> Result<(), SimError> {
+        let old_scene = std::mem::replace(&mut self.scene, scene);
+        let old_spectrum = std::mem::take(&mut self.spectrum);
+        if let Err(e) = self.set_time_step(self.time_step) {
+            self.scene = old_scene;
+            self.spectrum = old_spectrum;
+            return Err(e);
+        }
+        if self.scene.initial.node_count() == self.states[self.cur].node_count() {
+            self.states[self.cur].accel_valid = false;
+            self.rebase_runaway_check();
+        } else {
+            self.reset();
+        }
+        Ok(())
+    }
+
+    /// Adds an impulse `impulse` (N·s) to the free nodes within `radius`
+    /// metres of `center`, spread with weights `w_i = 1 - d_i/radius` so that
+    /// the momentum added is exactly `impulse`: `Δv_i = impulse w_i / Σ_k w_k m_k`.
+    /// Pinned nodes do not move. Rebases the runaway check (the impulse adds
+    /// energy). Returns the number of nodes moved; a non-finite input or a
+    /// radius that is not > 0 moves none.
+    pub fn apply_impulse(&mut self, center: [f64; 3], radius: f64, impulse: [f64; 3]) -> usize {
+        let finite = center.iter().chain(&impulse).all(|c| c.is_finite());
+        if !(finite && radius.is_finite() && radius > 0.0) {
+            return 0;
+        }
+        let model = &self.scene.model;
+        let s = &mut self.states[self.cur];
+        let mut touched = Vec::new();
+        let mut weighted_mass = 0.0;
+        for i in 0..s.node_count() {
+            if model.node_inv_mass[i] <= T::ZERO {
+                continue;
+            }
+            let p = s.pos.get(i);
+            let d = ((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2) + (p[2] - center[2]).powi(2)).sqrt();
+            if d < radius {
+                let w = 1.0 - d / radius;
+                weighted_mass += w * model.node_mass[i];
+                touched.push((i, w));
+            }
+        }
+        // A sum of positive terms (NaN positions are never within the radius).
+        if weighted_mass <= 0.0 {
+            return 0;
+        }
+        for &(i, w) in &touched {
+            let v = s.vel.get(i);
+            let k = w / weighted_mass;
+            s.vel.set(i, [v[0] + impulse[0] * k, v[1] + impulse[1] * k, v[2] + impulse[2] * k]);
+        }
+        s.accel_valid = false;
+        self.rebase_runaway_check();
+        touched.len()
     }
 }

@@ -40,8 +40,8 @@ impl Coloring {
         let mut used: Vec<Vec<u64>> = vec![Vec::new(); nodes];
         let mut colour = vec![0usize; list.len()];
         let free = |u: &[u64], c: usize| u.get(c / 64).is_none_or(|w| w & (1 << (c % 64)) == 0);
-        for s in 0..list.len() {
-            let (a, b) = (list.a[s] as usize, list.b[s] as usize);
+        for (s, (&a, &b)) in list.a.iter().zip(&list.b).enumerate() {
+            let (a, b) = (a as usize, b as usize);
             let c = (0..).find(|&c| free(&used[a], c) && free(&used[b], c)).unwrap_or(0);
             for n in [a, b] {
                 if used[n].len() <= c / 64 {
@@ -83,9 +83,9 @@ impl<T: Real> SharedForce<T> {
     /// No other thread may touch node `i` during the call.
     unsafe fn add(&self, i: usize, f: [T; 3], sign: T) {
         assert!(i < self.len);
-        for c in 0..3 {
+        for (p, fc) in self.ptr.iter().zip(f) {
             // SAFETY: in range (checked) and exclusive by the caller's contract.
-            unsafe { *self.ptr[c].add(i) += sign * f[c] };
+            unsafe { *p.add(i) += sign * fc };
         }
     }
 }

@@ -21,7 +21,7 @@ use crate::{Model, Real, Vec3s};
 
 /// Bands per worker thread: a few, so a slow core does not hold the others up
 /// (each band recomputes two rows above it, 2·bands/h extra work).
-const BANDS_PER_WORKER: usize = 4;
+const BANDS_PER_WORKER: usize = 1;
 
 /// Rolling per-row spring buffers of one band.
 #[derive(Default)]

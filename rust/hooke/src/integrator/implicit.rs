@@ -167,10 +167,10 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
     fn step(&mut self, model: &Model<T>, backend: &mut dyn Backend<T>, s_in: &State<T>, s_out: &mut State<T>, dt: T) {
         let n = s_in.node_count();
         s_out.match_shape(s_in);
-        if let Springs::Grid(g) = &model.springs {
-            if self.grid_list.as_ref().is_none_or(|(ver, _)| *ver != model.version) {
-                self.grid_list = Some((model.version, g.to_list()));
-            }
+        if let Springs::Grid(g) = &model.springs
+            && self.grid_list.as_ref().is_none_or(|(ver, _)| *ver != model.version)
+        {
+            self.grid_list = Some((model.version, g.to_list()));
         }
         let warm = match self.warm {
             Some((ver, h_old)) if ver == model.version && self.dv.len() == n && h_old > 0.0 => {
@@ -268,8 +268,9 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
                     gather(list, u, coef, false, v0, i, &mut kv);
                     let dd = diagonal(list, u, coef, i);
                     for c in 0..3 {
-                        // A zero scale also clears NaN left by a failed step.
-                        dv[c][j] = if warm.is_some() { warm_scale * dv[c][j] } else { T::ZERO };
+                        // A failed step (or a reset after one) must not poison the warm start.
+                        let w = warm_scale * dv[c][j];
+                        dv[c][j] = if warm.is_some() && w.is_finite() { w } else { T::ZERO };
                         let bc = h * m * comp(a0, c)[i] - kv[c];
                         let diag = m + dd[c];
                         let z = bc / diag;
@@ -333,12 +334,12 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
                 backend.pass(n, &|b: &mut Block| {
                     let r = b.range();
                     let start = r.start;
-                    let [qq] = b.split([&qo]);
+                    let [mut qq] = b.split([&qo]);
                     let mut s = 0.0f64;
                     for (j, i) in r.enumerate() {
                         if inv_mass[i] <= T::ZERO {
-                            for c in 0..3 {
-                                qq[c][j] = T::ZERO;
+                            for q in qq.iter_mut() {
+                                q[j] = T::ZERO;
                             }
                             continue;
                         }
@@ -384,8 +385,7 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
                 });
             }
             let rz_new = self.reduce().0;
-            if !(rz_new.is_finite()) || rz_new <= tol2 {
-                rz = rz_new;
+            if !rz_new.is_finite() || rz_new <= tol2 {
                 break;
             }
             let beta = T::from_f64(rz_new / rz);
@@ -407,7 +407,6 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
                 });
             }
         }
-        let _ = rz;
         self.last_iterations = iterations;
         self.warm = Some((model.version, dt.to_f64()));
 

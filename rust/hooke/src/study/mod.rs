@@ -46,11 +46,13 @@ pub const AUTO_MAX_DT: f64 = 1.0 / 60.0;
 
 /// The auto time step of `kind` on a model with spectrum `spec`, s.
 ///
-/// A safe fraction of the integrator's safe bound (the test equation at
-/// every pairing of modal stiffness up to `ω_max` with modal damping up to
-/// the largest dashpot rate: [`bound_for`]; see [`AUTO_SAFETY`],
-/// [`AUTO_IMPLICIT_Y`], [`AUTO_NEVER_Y`]), capped at one frame. A model
-/// without springs gets one frame.
+/// [`AUTO_SAFETY`] times the integrator's bound from [`bound_for`] (the test
+/// equation at the stiffest mode, at the most damped mode and at their
+/// corner, with velocity Verlet's carried acceleration accounted for); see
+/// also [`AUTO_IMPLICIT_Y`] and [`AUTO_NEVER_Y`]. Capped at one frame; a
+/// model without springs gets one frame. Property tests run 5000 random
+/// scenes (stiffness 1e-2…1e6, any damping) a frame at this step without a
+/// blow-up.
 pub fn auto_dt(kind: IntegratorKind, spec: &Spectrum) -> f64 {
     let w = spec.w_max;
     if !(w > 0.0 && w.is_finite()) {

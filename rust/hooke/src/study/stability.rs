@@ -3,7 +3,8 @@
 //!
 //! **The bound.** Each integrator applied to the damped oscillator
 //! `x'' + 2ζωx' + ω²x = 0` is a linear map of `(ωx, v)`: a 2x2 step matrix
-//! that depends only on `y = ω dt` and `ζ`. The step is stable when the
+//! that depends only on `y = ω dt` and `ζ` (3x3 for velocity Verlet, which
+//! carries its last acceleration into the next step). The step is stable when the
 //! matrix's spectral radius is at most 1; the bound is the largest `dt` up to
 //! which that holds at `ω = ω_max`, found numerically (a log scan from
 //! `y = 0.01`, then bisection). Undamped, this reproduces symplectic Euler's
@@ -132,10 +133,89 @@ pub fn radius_squared(m: [[f64; 2]; 2]) -> f64 {
     }
 }
 
+/// Velocity Verlet's step on `x'' = −w2 x − mu x'` as it runs step after
+/// step: on `(x, v, a)`, because the acceleration it carries to the next step
+/// was evaluated at the predicted velocity `v* = v + h a`, not at the new one.
+/// Undamped this changes nothing; damped, it lowers the limit (a fresh-state
+/// 2x2 analysis overestimates it by up to 25% on our tet scenes).
+pub fn verlet_carried_matrix(h: f64, w2: f64, mu: f64) -> [[f64; 3]; 3] {
+    let step = |x: f64, v: f64, a: f64| -> [f64; 3] {
+        let x1 = x + h * v + 0.5 * h * h * a;
+        let a1 = -w2 * x1 - mu * (v + h * a);
+        [x1, v + 0.5 * h * (a + a1), a1]
+    };
+    let cols = [step(1.0, 0.0, 0.0), step(0.0, 1.0, 0.0), step(0.0, 0.0, 1.0)];
+    let mut m = [[0.0; 3]; 3];
+    for (j, c) in cols.iter().enumerate() {
+        for i in 0..3 {
+            m[i][j] = c[i];
+        }
+    }
+    m
+}
+
+/// Squared spectral radius of a 3x3 matrix: the roots of its characteristic
+/// cubic by Durand–Kerner iteration (in complex arithmetic).
+pub fn radius_squared3(m: [[f64; 3]; 3]) -> f64 {
+    let tr = m[0][0] + m[1][1] + m[2][2];
+    let minors = m[0][0] * m[1][1] - m[0][1] * m[1][0] + m[0][0] * m[2][2] - m[0][2] * m[2][0] + m[1][1] * m[2][2]
+        - m[1][2] * m[2][1];
+    let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    // λ³ − tr λ² + minors λ − det.
+    type C = (f64, f64);
+    let mul = |a: C, b: C| (a.0 * b.0 - a.1 * b.1, a.0 * b.1 + a.1 * b.0);
+    let sub = |a: C, b: C| (a.0 - b.0, a.1 - b.1);
+    let div = |a: C, b: C| {
+        let d = b.0 * b.0 + b.1 * b.1;
+        ((a.0 * b.0 + a.1 * b.1) / d, (a.1 * b.0 - a.0 * b.1) / d)
+    };
+    let p = |z: C| {
+        let z2 = mul(z, z);
+        let z3 = mul(z2, z);
+        (z3.0 - tr * z2.0 + minors * z.0 - det, z3.1 - tr * z2.1 + minors * z.1)
+    };
+    let scale = 1.0 + tr.abs().max(minors.abs().sqrt()).max(det.abs().cbrt());
+    let mut r: [C; 3] = [(0.4 * scale, 0.9 * scale), (0.4 * scale, 0.9 * scale), (0.4 * scale, 0.9 * scale)];
+    r[1] = mul(r[0], r[0]);
+    r[2] = mul(r[1], r[0]);
+    r[1] = (r[1].0 / scale, r[1].1 / scale);
+    r[2] = (r[2].0 / (scale * scale), r[2].1 / (scale * scale));
+    for _ in 0..500 {
+        let mut delta = 0.0f64;
+        for i in 0..3 {
+            let mut den = (1.0, 0.0);
+            for j in 0..3 {
+                if i != j {
+                    den = mul(den, sub(r[i], r[j]));
+                }
+            }
+            let step = div(p(r[i]), den);
+            if step.0.is_finite() && step.1.is_finite() {
+                r[i] = sub(r[i], step);
+                delta = delta.max(step.0.abs() + step.1.abs());
+            }
+        }
+        if delta < 1e-17 * scale {
+            break;
+        }
+    }
+    r.iter().map(|z| z.0 * z.0 + z.1 * z.1).fold(0.0, f64::max)
+}
+
+/// The per-step energy factor of `kind`'s dominant mode at step `h` on
+/// `x'' = −w2 x − mu x'`, as it runs step after step.
+fn radius_squared_running(kind: IntegratorKind, h: f64, w2: f64, mu: f64) -> f64 {
+    match kind {
+        IntegratorKind::Verlet if mu != 0.0 => radius_squared3(verlet_carried_matrix(h, w2, mu)),
+        _ => radius_squared(step_matrix_rates(kind, h, w2, mu)),
+    }
+}
+
 /// Per-step energy factor minus one of `kind`'s dominant mode at `y = ω dt`:
 /// `y⁴/4` for undamped midpoint.
 pub fn growth_per_step(kind: IntegratorKind, y: f64, zeta: f64) -> f64 {
-    radius_squared(step_matrix(kind, y, zeta)) - 1.0
+    radius_squared_running(kind, y, 1.0, 2.0 * zeta) - 1.0
 }
 
 /// Relative slack on the spectral radius for round-off (symplectic Euler's
@@ -161,7 +241,7 @@ pub fn bound_rates(kind: IntegratorKind, w2: f64, mu: f64) -> Bound {
     if !(rate > 0.0 && rate.is_finite()) {
         return Bound::Always;
     }
-    let stable = |y: f64| radius_squared(step_matrix_rates(kind, y / rate, w2, mu)) <= 1.0 + RADIUS_SLACK;
+    let stable = |y: f64| radius_squared_running(kind, y / rate, w2, mu) <= 1.0 + RADIUS_SLACK;
     if !stable(Y_MIN) {
         return Bound::Never;
     }
@@ -184,30 +264,19 @@ pub fn bound_rates(kind: IntegratorKind, w2: f64, mu: f64) -> Bound {
     }
 }
 
-/// A safe bound of `kind` on a model: the smallest bound over every pairing
-/// of a modal stiffness `ω ∈ [0, ω_max]` with a modal damping rate
-/// `μ ∈ [0, μ_max]` (`μ_max` the largest eigenvalue of `M⁻¹D`).
-///
-/// The Rayleigh quotients of `M⁻¹K` and `M⁻¹D` of any displacement lie in
-/// those ranges, and stiffness and damping need not share modes, so the
-/// limiting mode can pair them in any way: for symplectic Euler the worst
-/// pairing is the corner `(ω_max, μ_max)`; for velocity Verlet with its
-/// velocity predictor it is not. With light damping (the benchmark cloth)
-/// this is within a few percent of the bound at `ω_max`.
+/// A safer bound of `kind` on a model: the smallest of the test-equation
+/// bounds at the stiffest mode `(ω_max, 2ζω_max)`, at the most damped mode
+/// `(ω_d, μ_max)` (`μ_max` the largest eigenvalue of `M⁻¹D`) and at the
+/// corner `(ω_max, μ_max)`: stiffness and damping need not share modes, and
+/// for symplectic Euler that corner is the worst pairing. With light damping
+/// (the benchmark cloth) this is within a few percent of the bound at `ω_max`.
 pub fn bound_for(kind: IntegratorKind, spec: &Spectrum) -> Bound {
-    let (w, mu) = (spec.w_max, spec.damping_rate.max(2.0 * spec.zeta * spec.w_max));
-    if mu <= 0.0 {
-        return bound(kind, w, 0.0);
-    }
-    // 0 and a geometric ladder to the maximum, 16 steps of 2^(1/2) on each side.
-    let ladder = |top: f64| -> Vec<f64> {
-        std::iter::once(0.0).chain((0..=16).rev().map(move |k| top * 2f64.powf(-0.5 * k as f64))).collect()
-    };
-    let mut worst = Bound::Always;
-    for &wk in &ladder(w) {
-        for &mk in &ladder(mu) {
-            worst = match (worst, bound_rates(kind, wk * wk, mk)) {
-                (Bound::Never, _) | (_, Bound::Never) => return Bound::Never,
+    let w = spec.w_max;
+    let mut worst = bound(kind, w, spec.zeta);
+    if spec.damping_rate > 0.0 {
+        for (w2, mu) in [(spec.damping_w * spec.damping_w, spec.damping_rate), (w * w, spec.damping_rate)] {
+            worst = match (worst, bound_rates(kind, w2, mu)) {
+                (Bound::Never, _) | (_, Bound::Never) => Bound::Never,
                 (Bound::Finite(a), Bound::Finite(b)) => Bound::Finite(a.min(b)),
                 (Bound::Always, b) | (b, Bound::Always) => b,
             };
@@ -309,8 +378,8 @@ pub struct StabilityResult {
     pub zeta: f64,
     /// The bound of the test equation at `ω_max` and `zeta`.
     pub bound: Bound,
-    /// The safe bound over every pairing of modal stiffness and damping
-    /// ([`bound_for`]; the auto step is a fraction of it).
+    /// The safer bound over the stiffest, the most damped and the corner
+    /// pairing ([`bound_for`]; the auto step is a fraction of it).
     pub bound_safe: Bound,
     /// The largest stable dt measured, s; `None` when no dt tried was stable.
     pub dt_stable: Option<f64>,

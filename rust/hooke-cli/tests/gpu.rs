@@ -1,0 +1,123 @@
+//! The GPU backends through the `hooke` command (issue 3): records with the
+//! adapter's name, sums that match serial, unsupported pairs, a missing
+//! adapter. Skips with a message where no adapter exists, except under `CI=true`.
+
+use std::process::{Command, Output};
+
+fn hooke_env(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_hooke"));
+    cmd.args(args).env("RUST_BACKTRACE", "0");
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    cmd.output().expect("run hooke")
+}
+
+fn hooke(args: &[&str]) -> Output {
+    hooke_env(args, &[])
+}
+
+fn json_lines(out: &Output) -> Vec<serde_json::Value> {
+    assert!(out.status.success(), "failed: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("one JSON object a line"))
+        .collect()
+}
+
+/// Whether an adapter exists (probed through the command itself).
+fn have_gpu() -> bool {
+    let out = hooke(&["bench", "--backend", "gpu", "--size", "5x5", "--steps", "1", "--check-steps", "1", "--json"]);
+    if out.status.success() {
+        return true;
+    }
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(err.contains("no GPU adapter"), "gpu failed for another reason: {err}");
+    if std::env::var("CI").is_ok_and(|v| v == "true") {
+        panic!("CI=true and no GPU adapter: {err}");
+    }
+    eprintln!("skipping GPU CLI test: {err}");
+    false
+}
+
+#[test]
+fn gpu_records_name_the_adapter_and_match_serial() {
+    if !have_gpu() {
+        return;
+    }
+    let base = ["bench", "--size", "50x50", "--integrator", "all", "--steps", "3", "--json"];
+    let serial = json_lines(&hooke(&[&base[..], &["--backend", "serial"]].concat()));
+    for backend in ["gpu", "gpu-hybrid"] {
+        let recs = json_lines(&hooke(&[&base[..], &["--backend", backend]].concat()));
+        // `all` skips the pairs a backend cannot run (implicit on gpu).
+        let want = if backend == "gpu" { serial.len() - 1 } else { serial.len() };
+        assert_eq!(recs.len(), want, "{backend}");
+        for r in &recs {
+            let adapter = r["adapter"].as_str().unwrap_or_default();
+            assert!(!adapter.is_empty(), "{backend}: adapter missing: {r}");
+            let s = serial.iter().find(|s| s["integrator"] == r["integrator"]).expect("serial record");
+            let (got, want) = (r["sum_y"].as_f64().unwrap(), s["sum_y"].as_f64().unwrap());
+            assert!(((got - want) / want).abs() <= 1e-5, "{backend} {}: {got} vs {want}", r["integrator"]);
+            assert_eq!(r["backend"], backend);
+        }
+    }
+    let out = hooke(&[
+        "paper",
+        "--table",
+        "1",
+        "--sizes",
+        "50x50",
+        "--backends",
+        "gpu,gpu-hybrid",
+        "--budget",
+        "0",
+        "--json",
+    ]);
+    for row in json_lines(&out) {
+        assert!(row["adapter"].as_str().is_some_and(|a| !a.is_empty()), "{row}");
+        assert!(row["ours"]["gpu"].as_f64().is_some_and(|ms| ms > 0.0), "{row}");
+        assert!(row["ours"]["gpu-hybrid"].as_f64().is_some_and(|ms| ms > 0.0), "{row}");
+    }
+}
+
+#[test]
+fn unsupported_gpu_pairs_exit_2_when_named() {
+    if !have_gpu() {
+        return;
+    }
+    for (args, needle) in [
+        (&["bench", "--backend", "gpu", "--integrator", "implicit"][..], "does not run on the gpu backend"),
+        (&["bench", "--backend", "gpu", "--precision", "f64"][..], "--precision"),
+        (&["bench", "--backend", "gpu-hybrid", "--precision", "f64"][..], "--precision"),
+        (&["bench", "--backend", "gpu", "--layout", "colored"][..], "--layout"),
+        (&["bench", "--backend", "gpu", "--scene", "box", "--layout", "stencil"][..], "--layout"),
+    ] {
+        let out = hooke(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn a_missing_adapter_is_a_clear_message_not_a_panic() {
+    // No Vulkan driver at all: a path that does not exist, on the Vulkan backend only.
+    let env = [
+        ("WGPU_BACKEND", "vulkan"),
+        ("VK_ICD_FILENAMES", "/nonexistent/icd.json"),
+        ("VK_DRIVER_FILES", "/nonexistent/icd.json"),
+    ];
+    for backend in ["gpu", "gpu-hybrid"] {
+        let out = hooke_env(&["bench", "--backend", backend, "--size", "5x5", "--steps", "1"], &env);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(&format!("{backend}: no GPU adapter available")), "{err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    // `all` then means the CPU backends.
+    let out = hooke_env(&["bench", "--backend", "all", "--size", "5x5", "--steps", "1", "--json"], &env);
+    let backends: Vec<String> =
+        json_lines(&out).iter().map(|r| r["backend"].as_str().unwrap_or_default().to_string()).collect();
+    assert_eq!(backends, ["serial", "threads", "paper-mutex"]);
+}

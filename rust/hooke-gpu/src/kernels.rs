@@ -1,0 +1,253 @@
+//! The compute passes: one WGSL file per pass (in `shaders/`), its parameter
+//! block as a `Pod` struct, and the launcher that tiles a dispatch in 2-D.
+//!
+//! Kernels are pure per-element functions; launchers (here) know only how many
+//! threads a pass needs; orchestration (which pass reads which field) lives in
+//! [`crate::program`].
+
+use bytemuck::{Pod, Zeroable};
+
+/// Threads per workgroup of every pass (`@workgroup_size(64)` in each shader).
+pub(crate) const WORKGROUP: u32 = 64;
+
+/// Bytes per parameter slot in the uniform buffer (the default
+/// `min_uniform_buffer_offset_alignment`, so every slot can be bound with a
+/// dynamic offset).
+pub(crate) const SLOT: u64 = 256;
+
+/// The shaders, one file per pass.
+pub(crate) mod source {
+    pub const FORCE_STENCIL: &str = include_str!("../../../shaders/force_stencil.wgsl");
+    pub const FORCE_GATHER: &str = include_str!("../../../shaders/force_gather.wgsl");
+    pub const SPRING_PAIRS: &str = include_str!("../../../shaders/spring_pairs.wgsl");
+    pub const GATHER_PAIRS: &str = include_str!("../../../shaders/gather_pairs.wgsl");
+    pub const UPDATE: &str = include_str!("../../../shaders/update.wgsl");
+}
+
+/// Parameters of the force passes (`Params` in `force_*.wgsl`, `*_pairs.wgsl`).
+///
+/// Field arguments are first elements of structure-of-arrays fields in the
+/// fields buffer: component `c` of node `i` is at `f + c * stride + i`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub(crate) struct EvalParams {
+    /// Threads: nodes, or springs for `spring_pairs`.
+    pub n: u32,
+    /// Elements between the components of a node field.
+    pub stride: u32,
+    /// Positions field.
+    pub x: u32,
+    /// Velocities field.
+    pub v: u32,
+    /// Accelerations field (written).
+    pub out: u32,
+    /// Grid width and height (stencil only).
+    pub w: u32,
+    pub h: u32,
+    /// Per-spring force scratch and its component stride (pairs only).
+    pub force: u32,
+    pub force_stride: u32,
+    pub _pad: [u32; 3],
+    /// Gravity, m/s² (xyz, w unused).
+    pub gravity: [f32; 4],
+    /// Stencil spring families (k N/m, rest m, c N·s/m, unused): structural, shear, bending.
+    pub families: [[f32; 4]; 3],
+}
+
+/// One line of the update pass (`Line` in `update.wgsl`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub(crate) struct LineParams {
+    pub out: u32,
+    pub y: u32,
+    pub x: u32,
+    pub z: u32,
+    pub s: f32,
+    pub w: f32,
+    /// 0: `out = y`; 1: `out = y + s x`; 2: `out = y + s (x + w z)`.
+    pub terms: u32,
+    pub _pad: u32,
+}
+
+/// Lines per update pass.
+pub(crate) const MAX_LINES: usize = 4;
+
+/// Parameters of the update pass (`Params` in `update.wgsl`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub(crate) struct UpdateParams {
+    pub n: u32,
+    pub stride: u32,
+    pub lines: u32,
+    pub finish: u32,
+    pub finish_x: u32,
+    pub finish_v: u32,
+    pub has_floor: u32,
+    pub has_drag: u32,
+    /// Floor height (m), restitution, friction, drag factor `exp(-drag dt)`.
+    pub floor: [f32; 4],
+    pub line: [LineParams; MAX_LINES],
+}
+
+const _: () = assert!(size_of::<EvalParams>() as u64 <= SLOT && size_of::<UpdateParams>() as u64 <= SLOT);
+
+/// Which pass a dispatch runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Pass {
+    ForceStencil,
+    ForceGather,
+    SpringPairs,
+    GatherPairs,
+    Update,
+}
+
+impl Pass {
+    pub const ALL: [Pass; 5] =
+        [Pass::ForceStencil, Pass::ForceGather, Pass::SpringPairs, Pass::GatherPairs, Pass::Update];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Pass::ForceStencil => "force_stencil",
+            Pass::ForceGather => "force_gather",
+            Pass::SpringPairs => "spring_pairs",
+            Pass::GatherPairs => "gather_pairs",
+            Pass::Update => "update",
+        }
+    }
+
+    fn source(self) -> &'static str {
+        match self {
+            Pass::ForceStencil => source::FORCE_STENCIL,
+            Pass::ForceGather => source::FORCE_GATHER,
+            Pass::SpringPairs => source::SPRING_PAIRS,
+            Pass::GatherPairs => source::GATHER_PAIRS,
+            Pass::Update => source::UPDATE,
+        }
+    }
+
+    /// Read-only storage bindings between the parameters and the fields.
+    pub fn read_only_bindings(self) -> u32 {
+        match self {
+            Pass::ForceStencil => 1, // node_inv_mass
+            Pass::ForceGather => 3,  // node_inv_mass, node_first, entries
+            Pass::SpringPairs => 1,  // springs
+            Pass::GatherPairs => 3,  // node_inv_mass, node_first, incidence
+            Pass::Update => 0,
+        }
+    }
+
+    fn params_size(self) -> u64 {
+        match self {
+            Pass::Update => size_of::<UpdateParams>() as u64,
+            _ => size_of::<EvalParams>() as u64,
+        }
+    }
+}
+
+/// A compiled pass: its pipeline and bind group layout
+/// (binding 0: parameters with a dynamic offset; then the read-only inputs; last: the fields).
+#[derive(Debug)]
+pub(crate) struct Kernel {
+    pub pipeline: wgpu::ComputePipeline,
+    pub layout: wgpu::BindGroupLayout,
+}
+
+/// Every pass, compiled once per device.
+#[derive(Debug)]
+pub(crate) struct Kernels {
+    kernels: Vec<Kernel>,
+}
+
+impl Kernels {
+    /// Compiles every pass (errors are caught by the caller's error scope).
+    pub fn new(device: &wgpu::Device) -> Self {
+        Self { kernels: Pass::ALL.iter().map(|&p| compile(device, p)).collect() }
+    }
+
+    pub fn get(&self, pass: Pass) -> &Kernel {
+        &self.kernels[Pass::ALL.iter().position(|&p| p == pass).unwrap_or(0)]
+    }
+}
+
+fn compile(device: &wgpu::Device, pass: Pass) -> Kernel {
+    let label = pass.label();
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(label),
+        source: wgpu::ShaderSource::Wgsl(pass.source().into()),
+    });
+    let storage = |binding: u32, read_only: bool| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    };
+    let mut entries = vec![wgpu::BindGroupLayoutEntry {
+        binding: 0,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: true,
+            min_binding_size: wgpu::BufferSize::new(pass.params_size()),
+        },
+        count: None,
+    }];
+    let ro = pass.read_only_bindings();
+    entries.extend((1..=ro).map(|b| storage(b, true)));
+    entries.push(storage(ro + 1, false));
+    let layout =
+        device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(label), entries: &entries });
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(label),
+        layout: Some(&pipeline_layout),
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    Kernel { pipeline, layout }
+}
+
+/// Workgroups `(x, y)` covering `threads` with at most `max_per_dim` per dimension.
+///
+/// Shaders index `(group.y * groups.x + group.x) * 64 + lane` and skip past
+/// the end, so a count past `max_per_dim` tiles into rows of `max_per_dim`.
+pub(crate) fn tile(threads: u32, max_per_dim: u32) -> (u32, u32) {
+    let groups = threads.div_ceil(WORKGROUP);
+    let max = max_per_dim.max(1);
+    if groups <= max { (groups, 1) } else { (max, groups.div_ceil(max)) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tiling_covers_every_thread_within_the_limit() {
+        for (threads, max) in [(0, 65535), (1, 65535), (64, 65535), (65, 65535), (2_094_002, 65535), (350_000, 7)] {
+            let (x, y) = tile(threads, max);
+            assert!(x <= max && y <= 65535);
+            assert!(x as u64 * y as u64 * WORKGROUP as u64 >= threads as u64);
+            if threads > 0 {
+                assert!((x as u64 * (y as u64 - 1)) * (WORKGROUP as u64) < threads as u64, "no empty row");
+            }
+        }
+        // 64 * 65535 * 2 threads need a second row.
+        assert_eq!(tile(64 * 65535 * 2, 65535), (65535, 2));
+    }
+
+    #[test]
+    fn params_match_the_wgsl_layouts() {
+        assert_eq!(size_of::<EvalParams>(), 112);
+        assert_eq!(size_of::<LineParams>(), 32);
+        assert_eq!(size_of::<UpdateParams>(), 48 + 4 * 32);
+    }
+}

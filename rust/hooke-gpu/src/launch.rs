@@ -1,0 +1,195 @@
+//! Turning a list of device ops into dispatches, and recording them.
+//!
+//! Every dispatch has its parameters in its own 256-byte slot of one uniform
+//! buffer (bound with a dynamic offset), written once when the plan is made,
+//! so recording a step is only `set_pipeline`, `set_bind_group`, `dispatch`.
+
+use hooke::Model;
+
+use crate::context::Gpu;
+use crate::error::Result;
+use crate::kernels::{LineParams, MAX_LINES, Pass, SLOT, UpdateParams, tile};
+use crate::model::{DeviceModel, FieldLayout};
+use crate::program::{Field, Op, Term};
+
+/// One recorded dispatch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Dispatch {
+    pub pass: Pass,
+    /// Parameter slot (index into the uniform buffer).
+    pub slot: u32,
+    pub threads: u32,
+}
+
+/// The finishing step's constants for one `dt` (from [`hooke::integrator::Finish`]'s rules).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct FinishParams {
+    has_floor: bool,
+    has_drag: bool,
+    /// height, restitution, friction, drag factor.
+    floor: [f32; 4],
+}
+
+impl FinishParams {
+    pub fn new(model: &Model<f32>, dt: f32) -> Self {
+        let drag = model.drag as f64;
+        // As the core: v *= exp(-drag dt), the factor computed in f64.
+        let factor = if drag != 0.0 { (-drag * dt as f64).exp() as f32 } else { 1.0 };
+        let (h, e, mu) = model.floor.map_or((0.0, 0.0, 0.0), |f| (f.height, f.restitution, f.friction));
+        Self { has_floor: model.floor.is_some(), has_drag: drag != 0.0, floor: [h, e, mu, factor] }
+    }
+}
+
+/// Parameter slots being filled while plans are compiled.
+#[derive(Default)]
+pub(crate) struct Slots {
+    bytes: Vec<u8>,
+}
+
+impl Slots {
+    fn push(&mut self, params: &[u8]) -> u32 {
+        let slot = (self.bytes.len() as u64 / SLOT) as u32;
+        self.bytes.extend_from_slice(params);
+        self.bytes.resize(((slot as u64 + 1) * SLOT) as usize, 0);
+        slot
+    }
+
+    pub fn count(&self) -> u64 {
+        self.bytes.len() as u64 / SLOT
+    }
+
+    pub fn bytes(&self) -> &[u8] {
+        &self.bytes
+    }
+}
+
+/// Compiles ops into dispatches, with fields at the element offsets `at(field)`.
+pub(crate) fn compile(
+    ops: &[Op],
+    model: &DeviceModel,
+    layout: &FieldLayout,
+    at: &dyn Fn(Field) -> u64,
+    finish: FinishParams,
+    slots: &mut Slots,
+) -> Vec<Dispatch> {
+    let mut out = Vec::new();
+    for op in ops {
+        match op {
+            Op::Eval { x, v, out: a } => {
+                for (pass, params, threads) in model.eval(layout, at(*x), at(*v), at(*a)) {
+                    out.push(Dispatch { pass, slot: slots.push(bytemuck::bytes_of(&params)), threads });
+                }
+            }
+            Op::Update { lines, finish: fin } => {
+                debug_assert!(lines.len() <= MAX_LINES, "an update has at most {MAX_LINES} lines");
+                let mut p = UpdateParams {
+                    n: model.nodes,
+                    stride: layout.stride as u32,
+                    lines: lines.len() as u32,
+                    finish: *fin as u32,
+                    finish_x: at(Field::X) as u32,
+                    finish_v: at(Field::V) as u32,
+                    has_floor: finish.has_floor as u32,
+                    has_drag: finish.has_drag as u32,
+                    floor: finish.floor,
+                    ..Default::default()
+                };
+                for (slot, l) in p.line.iter_mut().zip(lines) {
+                    let (terms, s, x, w, z) = match l.term {
+                        Term::Copy => (0, 0.0, l.y, 0.0, l.y),
+                        Term::Scaled { s, x } => (1, s, x, 0.0, x),
+                        Term::ScaledSum { s, x, w, z } => (2, s, x, w, z),
+                    };
+                    *slot = LineParams {
+                        out: at(l.out) as u32,
+                        y: at(l.y) as u32,
+                        x: at(x) as u32,
+                        z: at(z) as u32,
+                        s,
+                        w,
+                        terms,
+                        _pad: 0,
+                    };
+                }
+                out.push(Dispatch {
+                    pass: Pass::Update,
+                    slot: slots.push(bytemuck::bytes_of(&p)),
+                    threads: model.nodes,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Bind groups of every pass a model uses, over one fields buffer and one uniform buffer.
+pub(crate) struct Launcher {
+    groups: Vec<(Pass, wgpu::BindGroup)>,
+    uniforms: wgpu::Buffer,
+    max_groups: u32,
+}
+
+impl Launcher {
+    /// Bind groups for the model's force passes and the update pass, and a
+    /// uniform buffer holding `slots`.
+    ///
+    /// # Errors
+    /// Allocation errors of the uniform buffer; `Validation` from the bind groups.
+    pub fn new(gpu: &Gpu, model: &DeviceModel, fields: &wgpu::Buffer, slots: &Slots) -> Result<Self> {
+        let uniforms = gpu.buffer(
+            "dispatch parameters",
+            slots.count().max(1) * SLOT,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        )?;
+        gpu.write(&uniforms, 0, slots.bytes());
+        let device = gpu.device();
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let mut groups = Vec::new();
+        for &pass in model.passes().iter().chain(&[Pass::Update]) {
+            let kernel = gpu.kernels().get(pass);
+            let inputs = model.inputs(pass);
+            let mut entries = vec![wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &uniforms,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(SLOT),
+                }),
+            }];
+            for (i, b) in inputs.iter().enumerate() {
+                entries.push(wgpu::BindGroupEntry { binding: 1 + i as u32, resource: b.as_entire_binding() });
+            }
+            entries
+                .push(wgpu::BindGroupEntry { binding: 1 + inputs.len() as u32, resource: fields.as_entire_binding() });
+            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(pass.label()),
+                layout: &kernel.layout,
+                entries: &entries,
+            });
+            groups.push((pass, group));
+        }
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(crate::GpuError::Validation(format!("binding the passes: {e}")));
+        }
+        Ok(Self { groups, uniforms, max_groups: gpu.max_groups() })
+    }
+
+    /// Bytes of the uniform buffer.
+    pub fn bytes(&self) -> u64 {
+        self.uniforms.size()
+    }
+
+    /// Records the dispatches into an open compute pass.
+    pub fn record(&self, gpu: &Gpu, pass: &mut wgpu::ComputePass<'_>, dispatches: &[Dispatch]) {
+        for d in dispatches {
+            if d.threads == 0 {
+                continue;
+            }
+            let Some((_, group)) = self.groups.iter().find(|(p, _)| *p == d.pass) else { continue };
+            pass.set_pipeline(&gpu.kernels().get(d.pass).pipeline);
+            pass.set_bind_group(0, group, &[(d.slot as u64 * SLOT) as u32]);
+            let (x, y) = tile(d.threads, self.max_groups);
+            pass.dispatch_workgroups(x, y, 1);
+        }
+    }
+}

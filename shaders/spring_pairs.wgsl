@@ -1,0 +1,67 @@
+// Per-spring forces of a spring list, one thread per spring: the first half of
+// the `pairs` layout (each spring once), written to a per-spring scratch that
+// `gather_pairs.wgsl` then sums per node. Mirrors `force::list::pair_forces`.
+
+// One spring: ends a and b; forces are +f on a, -f on b.
+struct Spring {
+    a: u32,
+    b: u32,
+    rest: f32, // rest length, m
+    k: f32,    // stiffness, N/m
+    c: f32,    // dashpot, N s/m
+}
+
+// Layout shared with `EvalParams` in rust/hooke-gpu/src/kernels.rs.
+struct Params {
+    n: u32,            // springs
+    stride: u32,       // elements between the components of a node field
+    x: u32,            // first element of the positions field
+    v: u32,            // first element of the velocities field
+    out: u32,          // unused here
+    w: u32,            // unused here
+    h: u32,            // unused here
+    force: u32,        // first element of the per-spring force scratch
+    force_stride: u32, // elements between its components
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+    gravity: vec4<f32>, // unused here
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> springs: array<Spring>;
+@group(0) @binding(2) var<storage, read_write> fields: array<f32>;
+
+fn load(field: u32, i: u32) -> vec3<f32> {
+    let s = params.stride;
+    return vec3<f32>(fields[field + i], fields[field + s + i], fields[field + 2u * s + i]);
+}
+
+// Force on end a of a spring with d = x_b - x_a, dv = v_b - v_a: (k (l - L) + c dv·u) u.
+fn spring_force(d: vec3<f32>, dv: vec3<f32>, k: f32, rest: f32, c: f32) -> vec3<f32> {
+    let l = sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+    let inv = 1.0 / l;
+    let dvd = d.x * dv.x + d.y * dv.y + d.z * dv.z;
+    let coef = (k * (l - rest) + c * dvd * inv) * inv;
+    return coef * d;
+}
+
+@compute @workgroup_size(64)
+fn main(
+    @builtin(workgroup_id) group: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+    @builtin(local_invocation_index) lane: u32,
+) {
+    let s = (group.y * groups.x + group.x) * 64u + lane;
+    if s >= params.n {
+        return;
+    }
+    let sp = springs[s];
+    let d = load(params.x, sp.b) - load(params.x, sp.a);
+    let dv = load(params.v, sp.b) - load(params.v, sp.a);
+    let f = spring_force(d, dv, sp.k, sp.rest, sp.c);
+    let fs = params.force_stride;
+    fields[params.force + s] = f.x;
+    fields[params.force + fs + s] = f.y;
+    fields[params.force + 2u * fs + s] = f.z;
+}

@@ -1,0 +1,96 @@
+// The element-wise part of an integrator step, one thread per node: up to four
+// lines `out = y`, `out = y + s x` or `out = y + s (x + w z)` run in order (a
+// line sees the lines before it at the same node), then optionally the shared
+// finishing step: drag, then floor contact with restitution and friction.
+// Mirrors the update closures of rust/hooke/src/integrator/*.rs and
+// `integrator::Finish::apply`.
+
+// One line: field arguments are first elements of structure-of-arrays fields.
+struct Line {
+    out: u32,
+    y: u32,
+    x: u32,
+    z: u32,
+    s: f32,
+    w: f32,
+    terms: u32, // 0: out = y; 1: out = y + s x; 2: out = y + s (x + w z)
+    _pad: u32,
+}
+
+// Layout shared with `UpdateParams` in rust/hooke-gpu/src/kernels.rs.
+struct Params {
+    n: u32,         // nodes
+    stride: u32,    // elements between the components of a field
+    lines: u32,     // lines to run, at most 4
+    finish: u32,    // 1: run the finishing step on (finish_x, finish_v)
+    finish_x: u32,  // positions field of the finishing step
+    finish_v: u32,  // velocities field of the finishing step
+    has_floor: u32, // 1: the model has a floor
+    has_drag: u32,  // 1: drag is not zero
+    floor: vec4<f32>, // floor height (m), restitution, friction, drag factor exp(-drag dt)
+    line: array<Line, 4>,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read_write> fields: array<f32>;
+
+@compute @workgroup_size(64)
+fn main(
+    @builtin(workgroup_id) group: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+    @builtin(local_invocation_index) lane: u32,
+) {
+    let i = (group.y * groups.x + group.x) * 64u + lane;
+    if i >= params.n {
+        return;
+    }
+    let st = params.stride;
+    for (var l = 0u; l < params.lines; l++) {
+        let ln = params.line[l];
+        for (var c = 0u; c < 3u; c++) {
+            let e = c * st + i;
+            var r = fields[ln.y + e];
+            if ln.terms == 1u {
+                r = r + ln.s * fields[ln.x + e];
+            } else if ln.terms == 2u {
+                r = r + ln.s * (fields[ln.x + e] + ln.w * fields[ln.z + e]);
+            }
+            fields[ln.out + e] = r;
+        }
+    }
+    if params.finish == 0u {
+        return;
+    }
+    let fx = params.finish_x;
+    let fv = params.finish_v;
+    var v = vec3<f32>(fields[fv + i], fields[fv + st + i], fields[fv + 2u * st + i]);
+    if params.has_drag != 0u {
+        v = v * params.floor.w;
+    }
+    if params.has_floor != 0u {
+        let height = params.floor.x;
+        let restitution = params.floor.y;
+        let friction = params.floor.z;
+        let y = fields[fx + st + i];
+        if y < height {
+            // Project onto the floor; reflect the normal speed with restitution and
+            // remove tangential speed by Coulomb friction on that impulse.
+            fields[fx + st + i] = height;
+            if v.y < 0.0 {
+                let vn = -v.y;
+                v.y = restitution * vn;
+                let vt = sqrt(v.x * v.x + v.z * v.z);
+                let dv = friction * (1.0 + restitution) * vn;
+                var keep = 0.0;
+                if vt > dv {
+                    keep = (vt - dv) / vt;
+                }
+                v.x = v.x * keep;
+                v.z = v.z * keep;
+            }
+        }
+    }
+    fields[fv + i] = v.x;
+    fields[fv + st + i] = v.y;
+    fields[fv + 2u * st + i] = v.z;
+}
