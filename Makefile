@@ -43,13 +43,38 @@ gpu-deps:
 
 # Every test: formatting, lints, unit/integration tests (release: the 1,000-step checks are real).
 # The GPU tests run on lavapipe where it is installed (NODEVICE_SELECT: no display probing).
-test: lint gpu-deps
+test: lint gpu-deps test-kotlin test-swift check-mobile
 	if [ -f $(LVP_ICD) ]; then export WGPU_BACKEND=vulkan VK_ICD_FILENAMES=$(LVP_ICD) NODEVICE_SELECT=1; fi; \
 	RUST_BACKTRACE=0 $(CARGO) test --release --workspace
 
 # Quick iteration: the core's tests only.
 test-fast:
 	$(CARGO) test --release -p hooke
+
+# The FFI (rust/hooke-ffi): Kotlin and Swift bindings from the release library into
+# target/bindings/{kotlin,swift} (build outputs, not committed), tested on the JVM and with
+# Linux Swift, and the mobile-only Rust type-checked for Android and iOS.
+.PHONY: bindings test-kotlin test-swift check-mobile
+FFI_LIB_DIR := $(or $(CARGO_TARGET_DIR),target)/release
+BINDGEN := $(CARGO) run --release -q -p hooke-ffi --bin uniffi-bindgen -- generate --library $(FFI_LIB_DIR)/libhooke_ffi.so --no-format
+bindings: setup
+	$(CARGO) build --release -p hooke-ffi
+	rm -rf target/bindings
+	$(BINDGEN) --language kotlin --out-dir target/bindings/kotlin
+	$(BINDGEN) --language swift --out-dir target/bindings/swift
+
+# JUnit on the JVM (kotlinc from npm and JNA/JUnit from Debian, cached in ~/.cache/hooke), then the FFI figures.
+test-kotlin: bindings
+	bash tests/kotlin/run.sh $(FFI_LIB_DIR) target/bindings/kotlin
+
+# XCTest in a cached Debian trixie chroot (~/.cache/hooke/swift-chroot; made on first use, needs root).
+test-swift: bindings
+	bash tests/swift/run.sh $(FFI_LIB_DIR) target/bindings/swift
+
+check-mobile: setup
+	rustup target add aarch64-linux-android aarch64-apple-ios
+	$(CARGO) check --target aarch64-linux-android -p hooke-ffi
+	$(CARGO) check --target aarch64-apple-ios -p hooke-ffi
 
 android:
 	@echo "make android: the Android app is not built yet (issue 7); it needs the Android SDK/NDK and cargo-ndk."; exit 2

@@ -45,7 +45,8 @@ fn load(field: u32, i: u32) -> vec3<f32> {
 // Force on end a of a spring with d = x_b - x_a, dv = v_b - v_a: (k (l - L) + c dv·u) u.
 fn spring_force(d: vec3<f32>, dv: vec3<f32>, k: f32, rest: f32, c: f32) -> vec3<f32> {
     let l = sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
-    let inv = 1.0 / l;
+    // A zero-length spring has no direction: no force (not NaN).
+    let inv = select(0.0, 1.0 / l, l > 0.0);
     let dvd = d.x * dv.x + d.y * dv.y + d.z * dv.z;
     let coef = (k * (l - rest) + c * dvd * inv) * inv;
     return coef * d;

@@ -72,6 +72,10 @@ pub struct Row {
     pub speedup: BTreeMap<String, f64>,
     /// The GPU adapter's name when a GPU backend ran.
     pub adapter: Option<String>,
+    /// The integrator's auto time step for this scene, s.
+    pub auto_dt: f64,
+    /// Simulated seconds per wall second at the auto time step on the `threads` backend.
+    pub real_time_factor: f64,
 }
 
 const PAPER_JSON: &str = include_str!("hong2016-tables.json");
@@ -171,6 +175,13 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
                 .filter_map(|(b, ms)| paper.get(paper_column(args.table, b)).map(|p| (b.clone(), p / ms)))
                 .collect();
             let springs = base.model.spring_count();
+            overall.set_message(format!("{} {} real-time factor", sizes[i], kind.name()));
+            let rt = hooke::study::real_time_factor(
+                &base,
+                kind,
+                scenes::make_backend::<f32>("threads", threads, None, None)?,
+                Duration::from_secs_f64(args.budget.max(0.05)),
+            )?;
             rows.push(Row {
                 table: args.table,
                 size: sizes[i].clone(),
@@ -184,6 +195,8 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
                 paper,
                 speedup,
                 adapter: backends.iter().find_map(|b| crate::gpu::adapter_for(b)),
+                auto_dt: rt.dt,
+                real_time_factor: rt.factor,
             });
         }
     }
@@ -219,6 +232,8 @@ fn print_markdown(table: u32, backends: &[&str], rows: &[Row]) {
         head += &format!(" × {b} vs paper {} |", paper_column(table, b));
         rule += "---:|";
     }
+    head += " auto dt | real time × (threads) |";
+    rule += "---:|---:|";
     println!("{head}\n{rule}");
     for r in rows {
         let mut line = format!(
@@ -234,6 +249,7 @@ fn print_markdown(table: u32, backends: &[&str], rows: &[Row]) {
         for b in backends {
             line += &r.speedup.get(*b).map_or(" – |".to_string(), |s| format!(" {s:.0}× |"));
         }
+        line += &format!(" {:.2e} s | {:.3} |", r.auto_dt, r.real_time_factor);
         println!("{line}");
     }
     println!();

@@ -20,7 +20,8 @@ use crate::{Real, model::SpringParams};
 pub(crate) fn spring_force<T: Real>(d: [T; 3], dv: [T; 3], k: T, rest: T, c: T) -> [T; 3] {
     let l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     let l = l2.sqrt();
-    let inv = T::ONE / l;
+    // A zero-length spring (crushed body) has no direction: no force rather than NaN.
+    let inv = if l > T::ZERO { T::ONE / l } else { T::ZERO };
     let dvd = d[0] * dv[0] + d[1] * dv[1] + d[2] * dv[2];
     let coef = (k * (l - rest) + c * dvd * inv) * inv;
     [coef * d[0], coef * d[1], coef * d[2]]

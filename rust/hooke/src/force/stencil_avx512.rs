@@ -72,7 +72,9 @@ fn spring(a: &Nodes, b: &Nodes, s: Spring, valid: __mmask16) -> [__m512; 3] {
     let dvd = _mm512_fmadd_ps(d[2], dv[2], _mm512_fmadd_ps(d[1], dv[1], _mm512_mul_ps(d[0], dv[0])));
     // (k (l - L) + c dv·d / l) / l
     let t = _mm512_fmadd_ps(_mm512_mul_ps(s.c, dvd), inv, _mm512_fmsub_ps(s.k, l, s.k_rest));
-    let coef = _mm512_maskz_mov_ps(valid, _mm512_mul_ps(t, inv));
+    // Zero-length springs (and masked lanes) give no force rather than NaN.
+    let nonzero = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(l2, _mm512_setzero_ps());
+    let coef = _mm512_maskz_mov_ps(valid & nonzero, _mm512_mul_ps(t, inv));
     [_mm512_mul_ps(coef, d[0]), _mm512_mul_ps(coef, d[1]), _mm512_mul_ps(coef, d[2])]
 }
 

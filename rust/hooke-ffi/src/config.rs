@@ -1,0 +1,235 @@
+//! What the apps choose (`SceneConfig`), and turning it into a core scene.
+
+use hooke::hooke_mesh::{Resolution, Shape};
+use hooke::{ClothSpec, DropSpec, IntegratorKind, Scene, TetMaterial, TetSpec};
+
+use crate::backend::Backend;
+use crate::error::{HookeError, Result};
+
+/// The scenes the apps can run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, uniffi::Enum)]
+pub enum ModelKind {
+    /// The paper's hanging cloth; resolution `WxH` (e.g. "50x50").
+    Cloth,
+    /// A tetrahedral box dropped on the floor; resolution small | medium | large.
+    Box,
+    /// A tetrahedral sphere; resolution small | medium | large.
+    Sphere,
+    /// A tetrahedral torus; resolution small | medium | large.
+    Torus,
+    /// Several bodies in one solve; resolution a node count (e.g. "3858").
+    Drop,
+}
+
+impl ModelKind {
+    /// The resolution an empty `SceneConfig.resolution` stands for.
+    pub fn default_resolution(self) -> &'static str {
+        match self {
+            ModelKind::Cloth => "50x50",
+            ModelKind::Drop => "3858",
+            ModelKind::Box | ModelKind::Sphere | ModelKind::Torus => "small",
+        }
+    }
+}
+
+/// The time integrators (mirrors `hooke::IntegratorKind`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, uniffi::Enum)]
+pub enum Integrator {
+    /// Semi-implicit (symplectic) Euler: first order, one force evaluation.
+    Euler,
+    /// Explicit midpoint: second order, two evaluations.
+    Midpoint,
+    /// Classic 4th-order Runge-Kutta: four evaluations.
+    Rk4,
+    /// Velocity Verlet: second order, one evaluation.
+    Verlet,
+    /// Linearised implicit Euler: first order, stable at large steps.
+    Implicit,
+}
+
+impl From<Integrator> for IntegratorKind {
+    fn from(i: Integrator) -> Self {
+        match i {
+            Integrator::Euler => IntegratorKind::Euler,
+            Integrator::Midpoint => IntegratorKind::Midpoint,
+            Integrator::Rk4 => IntegratorKind::Rk4,
+            Integrator::Verlet => IntegratorKind::Verlet,
+            Integrator::Implicit => IntegratorKind::Implicit,
+        }
+    }
+}
+
+/// A 3-vector (gravity, m/s²).
+#[derive(Clone, Copy, Debug, PartialEq, uniffi::Record)]
+pub struct Vector3 {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+}
+
+/// Everything that chooses a simulation. Optional fields left out (null/nil)
+/// take the scene's defaults.
+#[derive(Clone, Debug, PartialEq, uniffi::Record)]
+pub struct SceneConfig {
+    pub model: ModelKind,
+    /// Cloth: `WxH` ("50x50"); box/sphere/torus: small | medium | large; drop:
+    /// a node count ("3858"). Empty: the model's default (those examples).
+    pub resolution: String,
+    pub integrator: Integrator,
+    pub backend: Backend,
+    /// Worker threads of the threaded backends (1 to 256). Default every core.
+    #[uniffi(default)]
+    pub threads: Option<u32>,
+    /// Cloth: structural and shear stiffness, N/m (bending keeps 1/5 of it);
+    /// default 50. Tet bodies: Young's modulus, Pa; default 2e4.
+    #[uniffi(default)]
+    pub stiffness: Option<f64>,
+    /// Cloth: dashpot on every spring, N·s/m; default 0.002. Tet bodies:
+    /// stiffness-proportional dashpot, s; default 1e-3.
+    #[uniffi(default)]
+    pub damping: Option<f64>,
+    /// Cloth: mass per area, kg/m²; default 0.1. Tet bodies: density, kg/m³; default 200.
+    #[uniffi(default)]
+    pub density: Option<f64>,
+    /// Air drag, 1/s (v *= exp(-drag dt)); default 0.
+    #[uniffi(default)]
+    pub drag: Option<f64>,
+    /// Gravity, m/s²; default (0, -9.81, 0).
+    #[uniffi(default)]
+    pub gravity: Option<Vector3>,
+    /// Time step, s. Default (null): auto, a safe fraction of the integrator's
+    /// stability limit for this scene, recomputed when the integrator changes.
+    #[uniffi(default)]
+    pub dt: Option<f64>,
+    /// Simulated time one `step(1)` advances, s (0 < frame_time <= 1); default 1/60.
+    #[uniffi(default)]
+    pub frame_time: Option<f64>,
+    /// Whether `StepReport.energy` is computed (one pass over the springs
+    /// per call: about 50 µs on a 50x50 cloth, milliseconds on the largest
+    /// scenes). Default true; when false the report's energy is NaN.
+    #[uniffi(default = true)]
+    pub report_energy: bool,
+}
+
+/// The default frame time: one 60 Hz display frame, s.
+pub const DEFAULT_FRAME_TIME: f64 = 1.0 / 60.0;
+
+/// The most steps one frame may take (a smaller dt is refused as a config error).
+pub const MAX_STEPS_PER_FRAME: f64 = 100_000.0;
+
+impl SceneConfig {
+    /// The resolution, or the model's default when empty.
+    pub fn resolution_or_default(&self) -> &str {
+        let r = self.resolution.trim();
+        if r.is_empty() { self.model.default_resolution() } else { r }
+    }
+
+    /// The frame time, s.
+    ///
+    /// # Errors
+    /// `InvalidConfig` unless finite and in (0, 1].
+    pub fn frame_time(&self) -> Result<f64> {
+        let t = self.frame_time.unwrap_or(DEFAULT_FRAME_TIME);
+        if t.is_finite() && t > 0.0 && t <= 1.0 {
+            Ok(t)
+        } else {
+            Err(HookeError::invalid(format!("frame_time = {t}: must be a number of seconds in (0, 1]")))
+        }
+    }
+}
+
+/// A scene's geometry, chosen by model and resolution once; the parameters
+/// are applied on every build (a parameter change rebuilds from this).
+#[derive(Clone, Debug)]
+pub(crate) enum Geometry {
+    Cloth(ClothSpec),
+    /// The bodies, and the spec's own material, gravity and drag (the defaults).
+    Tet {
+        spec: TetSpec,
+        defaults: TetSpec,
+    },
+}
+
+impl Geometry {
+    /// The geometry of `config.model` at `config.resolution`.
+    ///
+    /// # Errors
+    /// `InvalidConfig` for an unknown or out-of-range resolution.
+    pub(crate) fn new(config: &SceneConfig) -> Result<Self> {
+        let size = config.resolution_or_default();
+        let bad = |why: &str| HookeError::invalid(format!("resolution {size:?} for {:?}: {why}", config.model));
+        let tet = |spec: TetSpec| {
+            let defaults = TetSpec { bodies: Vec::new(), ..spec.clone() };
+            Geometry::Tet { spec, defaults }
+        };
+        Ok(match config.model {
+            ModelKind::Cloth => {
+                let (w, h) = ClothSpec::parse_size(size).map_err(|_| bad("expected WxH, e.g. 50x50"))?;
+                Geometry::Cloth(ClothSpec::new(w, h))
+            }
+            ModelKind::Box | ModelKind::Sphere | ModelKind::Torus => {
+                let shape = match config.model {
+                    ModelKind::Box => Shape::Box,
+                    ModelKind::Sphere => Shape::Sphere,
+                    _ => Shape::Torus,
+                };
+                let res = match size.to_ascii_lowercase().as_str() {
+                    "small" => Resolution::Small,
+                    "medium" => Resolution::Medium,
+                    "large" => Resolution::Large,
+                    _ => return Err(bad("expected small, medium or large")),
+                };
+                tet(TetSpec::shape(shape, res))
+            }
+            ModelKind::Drop => {
+                let n: usize = size.parse().map_err(|_| bad("expected a node count, e.g. 3858"))?;
+                tet(DropSpec { target_nodes: n }.to_tet()?)
+            }
+        })
+    }
+
+    /// The default stiffness (`SceneConfig.stiffness` units).
+    pub(crate) fn default_stiffness(&self) -> f64 {
+        match self {
+            Geometry::Cloth(base) => base.structural_k,
+            Geometry::Tet { defaults, .. } => defaults.material.young,
+        }
+    }
+
+    /// Builds the scene with `config`'s parameters (f32, as the apps run).
+    ///
+    /// # Errors
+    /// `InvalidConfig` for a NaN, negative or otherwise refused parameter, or
+    /// a scene too large for memory.
+    pub(crate) fn build(&mut self, config: &SceneConfig) -> Result<Scene<f32>> {
+        let gravity = match config.gravity {
+            Some(g) if [g.x, g.y, g.z].iter().all(|c| c.is_finite()) => Some([g.x, g.y, g.z]),
+            Some(g) => return Err(HookeError::invalid(format!("gravity = {g:?}: must be finite"))),
+            None => None,
+        };
+        Ok(match self {
+            Geometry::Cloth(base) => {
+                let mut spec = base.clone();
+                if let Some(k) = config.stiffness {
+                    (spec.structural_k, spec.shear_k, spec.bending_k) = (k, k, k / 5.0);
+                }
+                spec.damping = config.damping.unwrap_or(base.damping);
+                spec.areal_density = config.density.unwrap_or(base.areal_density);
+                spec.drag = config.drag.unwrap_or(base.drag);
+                spec.gravity = gravity.unwrap_or(base.gravity);
+                spec.build()?
+            }
+            Geometry::Tet { spec, defaults } => {
+                spec.material = TetMaterial {
+                    young: config.stiffness.unwrap_or(defaults.material.young),
+                    damping: config.damping.unwrap_or(defaults.material.damping),
+                    density: config.density.unwrap_or(defaults.material.density),
+                    ..defaults.material
+                };
+                spec.gravity = gravity.unwrap_or(defaults.gravity);
+                spec.drag = config.drag.unwrap_or(defaults.drag);
+                spec.build()?
+            }
+        })
+    }
+}

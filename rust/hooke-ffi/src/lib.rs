@@ -1,0 +1,28 @@
+//! Hooke for Kotlin and Swift: a thin UniFFI layer over the `hooke` core.
+//!
+//! - [`Simulation`]: built from a [`SceneConfig`], stepped by display frames
+//!   ([`Simulation::step`] returns a [`StepReport`] of timings), with
+//!   integrator and backend hot-swaps and parameter changes that keep the
+//!   state, a touch poke, and bulk data as little-endian bytes
+//!   ([`Simulation::positions_bytes`], [`Simulation::triangle_indices_bytes`]).
+//!   It locks internally, so any thread may call it.
+//! - [`available_backends`], [`init_logging`].
+//! - [`HookeError`] (Kotlin: `HookeException`): every failure is a typed
+//!   case, and every exported call catches panics, so none crosses the FFI.
+//!
+//! The generated bindings are Kotlin package `dev.hooke` and Swift module
+//! `Hooke` (`uniffi.toml`); `make bindings` writes them.
+
+uniffi::setup_scaffolding!();
+
+mod backend;
+mod config;
+mod error;
+mod logging;
+mod simulation;
+
+pub use backend::{Backend, MAX_THREADS, available_backends};
+pub use config::{DEFAULT_FRAME_TIME, Integrator, MAX_STEPS_PER_FRAME, ModelKind, SceneConfig, Vector3};
+pub use error::{HookeError, Result};
+pub use logging::{LogLevel, init_logging};
+pub use simulation::{MAX_STEPS_PER_CALL, Simulation, StepReport};

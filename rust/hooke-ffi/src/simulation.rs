@@ -1,0 +1,431 @@
+//! The `Simulation` object: a core simulation behind a lock, stepped by display frames.
+
+use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
+use std::time::{Duration, Instant};
+
+use hooke::TimeStep;
+
+use crate::backend::{Backend, make_backend};
+use crate::config::{Geometry, Integrator, MAX_STEPS_PER_FRAME, SceneConfig, Vector3};
+use crate::error::{HookeError, Result, guarded, guarded_or};
+
+/// The most steps one `step(frames)` call may take.
+pub const MAX_STEPS_PER_CALL: u64 = 10_000_000;
+
+/// What one `step(frames)` call did, with the timings the apps show.
+#[derive(Clone, Copy, Debug, PartialEq, uniffi::Record)]
+pub struct StepReport {
+    /// Steps of `dt` taken by this call.
+    pub steps: u32,
+    /// The time step, s.
+    pub dt: f64,
+    /// Spring forces and accelerations, ms per step (mean over this call).
+    pub force_ms: f64,
+    /// Integrator updates, ms per step (mean over this call).
+    pub integrate_ms: f64,
+    /// Wall time of the stepping, ms per step (mean over this call).
+    pub total_ms: f64,
+    /// Steps per wall-clock second during this call (0 when no step was taken).
+    pub steps_per_second: f64,
+    /// Simulated time after the call, s.
+    pub sim_time: f64,
+    /// Total energy after the call (kinetic, gravitational, elastic), J;
+    /// NaN when `SceneConfig.report_energy` is off.
+    pub energy: f64,
+}
+
+/// A running simulation, safe to call from any thread (calls take turns on
+/// an internal lock). Kotlin: `Simulation(config)`, `close()` when done.
+#[derive(uniffi::Object)]
+pub struct Simulation {
+    inner: Mutex<Inner>,
+}
+
+#[uniffi::export]
+impl Simulation {
+    /// Builds the scene, integrator and backend that `config` names.
+    ///
+    /// # Errors
+    /// `InvalidConfig` for a bad model size, parameter, thread count, dt or
+    /// frame time; `GpuUnavailable` for a GPU backend that cannot run.
+    #[uniffi::constructor]
+    pub fn new(config: SceneConfig) -> Result<Arc<Self>> {
+        guarded("Simulation(config)", || Ok(Arc::new(Self { inner: Mutex::new(Inner::new(config)?) })))
+    }
+
+    /// Advances `frames` display frames: `frames * frame_time` seconds of
+    /// simulated time in steps of `dt`. When `dt` does not divide the frame,
+    /// a call takes the whole number of steps that brings simulated time
+    /// nearest to `frames_so_far * frame_time` (within `dt / 2`), so it
+    /// never drifts. `step(0)` takes no step and only reports.
+    ///
+    /// # Errors
+    /// `Unstable` when the state blows up (`reset()` starts again);
+    /// `InvalidConfig` for more than `MAX_STEPS_PER_CALL` steps in one call.
+    pub fn step(&self, frames: u32) -> Result<StepReport> {
+        guarded("step", || self.lock()?.step(frames))
+    }
+
+    /// Node positions, little-endian f32 `x, y, z` per node (12 bytes a node).
+    pub fn positions_bytes(&self) -> Vec<u8> {
+        guarded_or("positions_bytes", Vec::new(), || self.read().sim.state().pos.to_le_f32_bytes())
+    }
+
+    /// Surface triangles, little-endian u32 node indices, three per triangle,
+    /// counter-clockwise seen from outside.
+    pub fn triangle_indices_bytes(&self) -> Vec<u8> {
+        guarded_or("triangle_indices_bytes", Vec::new(), || {
+            self.read().sim.scene().triangles.iter().flatten().flat_map(|i| i.to_le_bytes()).collect()
+        })
+    }
+
+    pub fn node_count(&self) -> u32 {
+        guarded_or("node_count", 0, || self.read().sim.state().node_count() as u32)
+    }
+
+    /// Unique springs (the paper counts each twice).
+    pub fn spring_count(&self) -> u64 {
+        guarded_or("spring_count", 0, || self.read().sim.model().spring_count() as u64)
+    }
+
+    pub fn triangle_count(&self) -> u32 {
+        guarded_or("triangle_count", 0, || self.read().sim.scene().triangles.len() as u32)
+    }
+
+    /// The time step, s.
+    pub fn dt(&self) -> f64 {
+        guarded_or("dt", 0.0, || self.read().sim.dt())
+    }
+
+    /// The config as it stands now (parameter changes and swaps included).
+    pub fn config(&self) -> SceneConfig {
+        // A clone of plain data: nothing here can panic.
+        self.read().config.clone()
+    }
+
+    /// Turns the energy in each `StepReport` on or off (`SceneConfig.report_energy`).
+    pub fn set_report_energy(&self, on: bool) {
+        guarded_or("set_report_energy", (), || self.read().config.report_energy = on);
+    }
+
+    /// Switches integrator, keeping the state (under auto dt, the step is
+    /// chosen again for the new integrator).
+    ///
+    /// # Errors
+    /// `InvalidConfig` when the new auto step would be too small; the
+    /// integrator is unchanged then.
+    pub fn set_integrator(&self, integrator: Integrator) -> Result<()> {
+        guarded("set_integrator", || self.lock()?.set_integrator(integrator))
+    }
+
+    /// Switches backend, keeping the state.
+    ///
+    /// # Errors
+    /// `GpuUnavailable` or `InvalidConfig` as for the constructor; the backend is unchanged then.
+    pub fn set_backend(&self, backend: Backend) -> Result<()> {
+        guarded("set_backend", || self.lock()?.set_backend(backend))
+    }
+
+    /// Sets the time step, s; `None` (null/nil) picks it automatically.
+    ///
+    /// # Errors
+    /// `InvalidConfig` for a non-finite, non-positive or too small step; unchanged then.
+    pub fn set_dt(&self, dt: Option<f64>) -> Result<()> {
+        guarded("set_dt", || self.lock()?.set_dt(dt))
+    }
+
+    /// Back to the initial state (with the current parameters). After an
+    /// `Internal` error this also rebuilds the simulation from its config.
+    ///
+    /// # Errors
+    /// Only when that rebuild fails.
+    pub fn reset(&self) -> Result<()> {
+        guarded("reset", || {
+            let poisoned = self.inner.is_poisoned();
+            let mut inner = self.inner.lock().unwrap_or_else(PoisonError::into_inner);
+            if poisoned {
+                *inner = Inner::new(inner.config.clone())?;
+                self.inner.clear_poison();
+            } else {
+                inner.reset();
+            }
+            Ok(())
+        })
+    }
+
+    /// Scales the stiffness to `scale` times the one the simulation started
+    /// with (1 = unchanged), keeping the state.
+    ///
+    /// # Errors
+    /// `InvalidConfig` unless `scale` is finite and > 0 (or when the auto step would be too small).
+    pub fn set_stiffness_scale(&self, scale: f64) -> Result<()> {
+        guarded("set_stiffness_scale", || {
+            if !(scale.is_finite() && scale > 0.0) {
+                return Err(HookeError::invalid(format!("stiffness scale = {scale}: must be a finite number > 0")));
+            }
+            let mut inner = self.lock()?;
+            let stiffness = inner.base_stiffness * scale;
+            inner.reconfigure(|c| c.stiffness = Some(stiffness))
+        })
+    }
+
+    /// Sets the damping (`SceneConfig.damping` units), keeping the state.
+    ///
+    /// # Errors
+    /// `InvalidConfig` for a NaN or negative value.
+    pub fn set_damping(&self, damping: f64) -> Result<()> {
+        guarded("set_damping", || self.lock()?.reconfigure(|c| c.damping = Some(damping)))
+    }
+
+    /// Sets the air drag, 1/s, keeping the state.
+    ///
+    /// # Errors
+    /// `InvalidConfig` for a NaN or negative value.
+    pub fn set_drag(&self, drag: f64) -> Result<()> {
+        guarded("set_drag", || self.lock()?.reconfigure(|c| c.drag = Some(drag)))
+    }
+
+    /// Sets gravity, m/s², keeping the state.
+    ///
+    /// # Errors
+    /// `InvalidConfig` for a non-finite component.
+    pub fn set_gravity(&self, x: f64, y: f64, z: f64) -> Result<()> {
+        guarded("set_gravity", || self.lock()?.reconfigure(|c| c.gravity = Some(Vector3 { x, y, z })))
+    }
+
+    /// A touch: adds the impulse `(impulse_x, impulse_y, impulse_z)` (N·s) to the
+    /// free nodes within `radius` m of `(x, y, z)`, weighted `1 - d/radius`, so
+    /// that the momentum added is exactly the impulse. Returns the nodes moved
+    /// (0 when none is that close).
+    ///
+    /// # Errors
+    /// `InvalidConfig` for a non-finite value or a radius that is not > 0.
+    #[allow(clippy::too_many_arguments)]
+    pub fn poke(
+        &self,
+        x: f64,
+        y: f64,
+        z: f64,
+        radius: f64,
+        impulse_x: f64,
+        impulse_y: f64,
+        impulse_z: f64,
+    ) -> Result<u32> {
+        guarded("poke", || {
+            let values = [x, y, z, impulse_x, impulse_y, impulse_z];
+            if !(values.iter().all(|v| v.is_finite()) && radius.is_finite() && radius > 0.0) {
+                return Err(HookeError::invalid(format!(
+                    "poke at ({x}, {y}, {z}), radius {radius}, impulse ({impulse_x}, {impulse_y}, {impulse_z}): \
+                     values must be finite and the radius > 0"
+                )));
+            }
+            let moved = self.lock()?.sim.apply_impulse([x, y, z], radius, [impulse_x, impulse_y, impulse_z]);
+            Ok(moved as u32)
+        })
+    }
+}
+
+impl Simulation {
+    /// The state, for a call that changes it.
+    ///
+    /// # Errors
+    /// `Internal` after a call panicked (the state may be half-written; `reset()` rebuilds).
+    fn lock(&self) -> Result<MutexGuard<'_, Inner>> {
+        self.inner.lock().map_err(|_| HookeError::Internal {
+            reason: "an earlier call panicked and left the simulation inconsistent; call reset()".into(),
+        })
+    }
+
+    /// The state, for a read-only call (a half-written state still reads safely).
+    fn read(&self) -> MutexGuard<'_, Inner> {
+        self.inner.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+}
+
+/// What the lock protects.
+struct Inner {
+    /// The config as it stands (parameter changes and swaps written back).
+    config: SceneConfig,
+    geometry: Geometry,
+    /// The stiffness the simulation started with (`set_stiffness_scale(1)`).
+    base_stiffness: f64,
+    frame_time: f64,
+    /// The simulated time the frames stepped so far ask for, s.
+    target_time: f64,
+    sim: hooke::Simulation<f32>,
+}
+
+fn time_step(dt: Option<f64>) -> TimeStep {
+    dt.map_or(TimeStep::Auto, TimeStep::Fixed)
+}
+
+impl Inner {
+    fn new(mut config: SceneConfig) -> Result<Self> {
+        let frame_time = config.frame_time()?;
+        // The backend first: refusing a GPU backend should not cost a scene build.
+        let backend = make_backend(config.backend, config.threads)?;
+        let mut geometry = Geometry::new(&config)?;
+        let scene = geometry.build(&config)?;
+        config.resolution = config.resolution_or_default().to_string();
+        let sim = hooke::Simulation::with_time_step(scene, config.integrator.into(), backend, time_step(config.dt))?;
+        let base_stiffness = config.stiffness.unwrap_or_else(|| geometry.default_stiffness());
+        let inner = Self { config, geometry, base_stiffness, frame_time, target_time: 0.0, sim };
+        inner.check_dt()?;
+        log::info!(
+            "simulation: {:?} {}, {} nodes, {} springs, {} on {}, dt {:.3e} s",
+            inner.config.model,
+            inner.config.resolution,
+            inner.sim.state().node_count(),
+            inner.sim.model().spring_count(),
+            inner.sim.integrator().name(),
+            inner.sim.backend().name(),
+            inner.sim.dt()
+        );
+        Ok(inner)
+    }
+
+    /// Refuses a step so small that a frame would take more than
+    /// [`MAX_STEPS_PER_FRAME`] steps (a very stiff or very light scene).
+    fn check_dt(&self) -> Result<()> {
+        let per_frame = self.frame_time / self.sim.dt();
+        if per_frame <= MAX_STEPS_PER_FRAME {
+            Ok(())
+        } else {
+            Err(HookeError::invalid(format!(
+                "dt = {:.3e} s would take {per_frame:.3e} steps per {} s frame (at most {MAX_STEPS_PER_FRAME}); \
+                 use a larger dt, a softer stiffness or a larger density",
+                self.sim.dt(),
+                self.frame_time
+            )))
+        }
+    }
+
+    fn step(&mut self, frames: u32) -> Result<StepReport> {
+        let dt = self.sim.dt();
+        let target = self.target_time + f64::from(frames) * self.frame_time;
+        // step(0) only reports; otherwise step to the target, which may be up
+        // to half a step behind or ahead (dt need not divide the frame time).
+        let steps = if frames == 0 { 0.0 } else { ((target - self.sim.state().time) / dt).round().max(0.0) };
+        if !steps.is_finite() || steps > MAX_STEPS_PER_CALL as f64 {
+            return Err(HookeError::invalid(format!(
+                "step({frames}) would take {steps:.3e} steps of {dt:.3e} s (at most {MAX_STEPS_PER_CALL} a call)"
+            )));
+        }
+        let steps = steps as u64;
+        self.target_time = target;
+        self.sim.take_times();
+        let start = Instant::now();
+        let run = if steps > 0 { self.sim.run(steps) } else { Ok(()) };
+        let wall = start.elapsed();
+        let times = self.sim.take_times();
+        if let Err(e) = run {
+            log::warn!("{e}");
+            return Err(e.into());
+        }
+        let per_step = |d: Duration| if steps > 0 { d.as_secs_f64() * 1e3 / steps as f64 } else { 0.0 };
+        let seconds = wall.as_secs_f64();
+        Ok(StepReport {
+            steps: steps as u32,
+            dt,
+            force_ms: per_step(times.force),
+            integrate_ms: per_step(times.integrate),
+            total_ms: per_step(wall),
+            steps_per_second: if steps > 0 && seconds > 0.0 { steps as f64 / seconds } else { 0.0 },
+            sim_time: self.sim.state().time,
+            energy: if self.config.report_energy { self.sim.energy() } else { f64::NAN },
+        })
+    }
+
+    fn reset(&mut self) {
+        self.sim.reset();
+        self.target_time = 0.0;
+    }
+
+    fn set_integrator(&mut self, integrator: Integrator) -> Result<()> {
+        let old = self.sim.integrator();
+        self.sim.set_integrator(integrator.into());
+        if let Err(e) = self.check_dt() {
+            self.sim.set_integrator(old);
+            return Err(e);
+        }
+        self.config.integrator = integrator;
+        Ok(())
+    }
+
+    fn set_backend(&mut self, backend: Backend) -> Result<()> {
+        self.sim.set_backend(make_backend(backend, self.config.threads)?);
+        self.config.backend = backend;
+        Ok(())
+    }
+
+    fn set_dt(&mut self, dt: Option<f64>) -> Result<()> {
+        let old = self.sim.time_step();
+        self.sim.set_time_step(time_step(dt))?;
+        if let Err(e) = self.check_dt() {
+            // The old step was valid, so restoring it cannot fail.
+            let _ = self.sim.set_time_step(old);
+            return Err(e);
+        }
+        self.config.dt = dt;
+        Ok(())
+    }
+
+    /// Rebuilds the model with a changed config, keeping the state.
+    fn reconfigure(&mut self, change: impl FnOnce(&mut SceneConfig)) -> Result<()> {
+        let mut config = self.config.clone();
+        change(&mut config);
+        let scene = self.geometry.build(&config)?;
+        self.sim.set_scene(scene)?;
+        if let Err(e) = self.check_dt() {
+            // Back to the old parameters (they built before, so they build again).
+            let old = self.geometry.build(&self.config)?;
+            self.sim.set_scene(old)?;
+            return Err(e);
+        }
+        self.config = config;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::panic::AssertUnwindSafe;
+
+    use super::*;
+    use crate::config::ModelKind;
+
+    #[test]
+    fn after_a_panic_calls_fail_typed_until_reset_rebuilds() {
+        let config = SceneConfig {
+            model: ModelKind::Cloth,
+            resolution: "8x8".into(),
+            integrator: Integrator::Euler,
+            backend: Backend::Serial,
+            threads: None,
+            stiffness: None,
+            damping: None,
+            density: None,
+            drag: None,
+            gravity: None,
+            dt: None,
+            frame_time: None,
+            report_energy: true,
+        };
+        let sim = Simulation::new(config).unwrap();
+        sim.step(1).unwrap();
+        // A panic while the lock is held, as a bug inside a call would leave it.
+        let prev = std::panic::take_hook();
+        std::panic::set_hook(Box::new(|_| {}));
+        let _ = std::panic::catch_unwind(AssertUnwindSafe(|| {
+            let _held = sim.inner.lock().unwrap();
+            panic!("a bug");
+        }));
+        std::panic::set_hook(prev);
+        assert!(matches!(sim.step(1), Err(HookeError::Internal { .. })));
+        assert!(matches!(sim.set_drag(0.1), Err(HookeError::Internal { .. })));
+        assert_eq!(sim.node_count(), 64, "reads still work");
+        sim.reset().unwrap();
+        assert_eq!(sim.step(0).unwrap().sim_time, 0.0);
+        sim.step(1).unwrap();
+    }
+}

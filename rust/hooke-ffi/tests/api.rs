@@ -1,0 +1,235 @@
+//! The exported API from Rust: the same promises the Kotlin and Swift tests check.
+
+use std::sync::Arc;
+
+use hooke_ffi::{Backend, HookeError, Integrator, ModelKind, SceneConfig, Simulation, Vector3, available_backends};
+
+fn config(model: ModelKind, resolution: &str) -> SceneConfig {
+    SceneConfig {
+        model,
+        resolution: resolution.into(),
+        integrator: Integrator::Euler,
+        backend: Backend::Serial,
+        threads: None,
+        stiffness: None,
+        damping: None,
+        density: None,
+        drag: None,
+        gravity: None,
+        dt: None,
+        frame_time: None,
+        report_energy: true,
+    }
+}
+
+fn floats(bytes: &[u8]) -> Vec<f32> {
+    bytes.chunks_exact(4).map(|b| f32::from_le_bytes(b.try_into().unwrap())).collect()
+}
+
+#[test]
+fn every_model_steps_and_its_bytes_decode() {
+    for (model, res) in [
+        (ModelKind::Cloth, "12x10"),
+        (ModelKind::Box, "small"),
+        (ModelKind::Sphere, "small"),
+        (ModelKind::Torus, "small"),
+        (ModelKind::Drop, "400"),
+    ] {
+        let sim = Simulation::new(config(model, res)).unwrap();
+        assert_eq!(sim.config().resolution, res);
+        let r = sim.step(2).unwrap();
+        assert!(r.steps > 0 && r.sim_time > 0.0 && r.energy.is_finite(), "{model:?}: {r:?}");
+        let n = sim.node_count() as usize;
+        let pos = floats(&sim.positions_bytes());
+        assert_eq!(pos.len(), 3 * n, "{model:?}");
+        assert!(pos.iter().all(|p| p.is_finite()));
+        let tri = sim.triangle_indices_bytes();
+        assert_eq!(tri.len(), 12 * sim.triangle_count() as usize);
+        assert!(sim.triangle_count() > 0);
+        assert!(tri.chunks_exact(4).all(|b| (u32::from_le_bytes(b.try_into().unwrap()) as usize) < n));
+    }
+}
+
+#[test]
+fn an_empty_resolution_is_the_models_default() {
+    for (model, default) in
+        [(ModelKind::Cloth, "50x50"), (ModelKind::Box, "small"), (ModelKind::Torus, "small"), (ModelKind::Drop, "3858")]
+    {
+        let sim = Simulation::new(config(model, "")).unwrap();
+        assert_eq!(sim.config().resolution, default);
+    }
+}
+
+#[test]
+fn a_frame_advances_the_frame_time_in_steps_of_dt() {
+    let sim = Simulation::new(SceneConfig { dt: Some(1e-3), ..config(ModelKind::Cloth, "10x10") }).unwrap();
+    let mut steps = 0;
+    for _ in 0..6 {
+        steps += sim.step(1).unwrap().steps;
+    }
+    // 6 frames of 1/60 s = 0.1 s = 100 steps of 1 ms, split 17/16/17/...
+    assert_eq!(steps, 100);
+    let r = sim.step(0).unwrap();
+    assert_eq!(r.steps, 0);
+    assert!(r.energy.is_finite());
+    sim.set_report_energy(false);
+    assert!(sim.step(1).unwrap().energy.is_nan());
+    assert!((r.sim_time - 0.1).abs() < 1e-6, "{}", r.sim_time); // dt is stored in f32
+}
+
+#[test]
+fn swaps_keep_the_state() {
+    let sim = Simulation::new(config(ModelKind::Cloth, "16x16")).unwrap();
+    sim.step(3).unwrap();
+    let mut before = sim.positions_bytes();
+    for b in available_backends() {
+        sim.set_backend(b).unwrap();
+        assert!(sim.positions_bytes() == before, "{b:?} moved the nodes");
+        sim.step(1).unwrap();
+        before = sim.positions_bytes();
+    }
+    for i in [Integrator::Midpoint, Integrator::Rk4, Integrator::Verlet, Integrator::Implicit, Integrator::Euler] {
+        sim.set_integrator(i).unwrap();
+        assert!(sim.positions_bytes() == before, "{i:?} moved the nodes");
+        sim.step(1).unwrap();
+        before = sim.positions_bytes();
+    }
+    assert_eq!(sim.config().integrator, Integrator::Euler);
+    sim.reset().unwrap();
+    let initial = Simulation::new(config(ModelKind::Cloth, "16x16")).unwrap().positions_bytes();
+    assert!(sim.positions_bytes() == initial, "reset returns to the initial state");
+}
+
+#[test]
+fn parameter_changes_keep_the_state() {
+    let sim = Simulation::new(config(ModelKind::Box, "small")).unwrap();
+    sim.step(2).unwrap();
+    let before = sim.positions_bytes();
+    sim.set_stiffness_scale(2.0).unwrap();
+    sim.set_damping(2e-3).unwrap();
+    sim.set_drag(0.1).unwrap();
+    sim.set_gravity(0.0, -1.62, 0.0).unwrap();
+    assert!(sim.positions_bytes() == before, "a parameter change moved the nodes");
+    let c = sim.config();
+    assert_eq!(c.stiffness, Some(4.0e4));
+    assert_eq!(c.gravity, Some(Vector3 { x: 0.0, y: -1.62, z: 0.0 }));
+    sim.step(2).unwrap();
+    for bad in [f64::NAN, -1.0, f64::INFINITY] {
+        assert!(matches!(sim.set_damping(bad), Err(HookeError::InvalidConfig { .. })), "{bad}");
+        assert!(matches!(sim.set_stiffness_scale(bad), Err(HookeError::InvalidConfig { .. })), "{bad}");
+        assert!(matches!(sim.set_drag(bad), Err(HookeError::InvalidConfig { .. })), "{bad}");
+    }
+    assert!(matches!(sim.set_gravity(f64::NAN, 0.0, 0.0), Err(HookeError::InvalidConfig { .. })));
+    assert_eq!(sim.config(), c, "a refused change changes nothing");
+}
+
+#[test]
+fn a_poke_adds_its_impulse_as_momentum() {
+    let sim = Simulation::new(SceneConfig {
+        gravity: Some(Vector3 { x: 0.0, y: 0.0, z: 0.0 }),
+        ..config(ModelKind::Cloth, "20x20")
+    })
+    .unwrap();
+    assert_eq!(sim.poke(0.5, 0.0, 0.5, 1e-6, 0.0, 1.0, 0.0).unwrap(), 0, "nothing that close but a node");
+    let moved = sim.poke(0.5, 0.0, 0.5, 0.2, 0.0, 1e-3, 0.0).unwrap();
+    assert!(moved > 10, "{moved}");
+    let e = sim.step(1).unwrap().energy;
+    assert!(e > 0.0, "the impulse adds kinetic energy: {e}");
+    assert!(matches!(sim.poke(f64::NAN, 0.0, 0.0, 0.1, 0.0, 0.0, 0.0), Err(HookeError::InvalidConfig { .. })));
+    assert!(matches!(sim.poke(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), Err(HookeError::InvalidConfig { .. })));
+}
+
+#[test]
+fn hostile_configs_are_typed_errors() {
+    let cloth = || config(ModelKind::Cloth, "10x10");
+    let bad: Vec<SceneConfig> = vec![
+        config(ModelKind::Cloth, "0x0"),
+        config(ModelKind::Cloth, "1x50"),
+        config(ModelKind::Cloth, "-5x5"),
+        config(ModelKind::Cloth, "nanxnan"),
+        config(ModelKind::Cloth, "99999999x99999999"),
+        config(ModelKind::Cloth, "100000x100000"),
+        config(ModelKind::Cloth, "18446744073709551616x2"),
+        config(ModelKind::Box, "huge"),
+        config(ModelKind::Sphere, "0"),
+        config(ModelKind::Drop, "0"),
+        config(ModelKind::Drop, "-1"),
+        config(ModelKind::Drop, "999999999999"),
+        SceneConfig { stiffness: Some(f64::NAN), ..cloth() },
+        SceneConfig { stiffness: Some(-50.0), ..cloth() },
+        SceneConfig { stiffness: Some(0.0), ..cloth() },
+        SceneConfig { stiffness: Some(1e30), ..cloth() },
+        SceneConfig { stiffness: Some(f64::NAN), ..config(ModelKind::Torus, "small") },
+        SceneConfig { damping: Some(-1.0), ..cloth() },
+        SceneConfig { density: Some(0.0), ..cloth() },
+        SceneConfig { density: Some(f64::NAN), ..config(ModelKind::Box, "small") },
+        SceneConfig { drag: Some(f64::INFINITY), ..cloth() },
+        SceneConfig { gravity: Some(Vector3 { x: 0.0, y: f64::NAN, z: 0.0 }), ..config(ModelKind::Box, "small") },
+        SceneConfig { dt: Some(-1e-3), ..cloth() },
+        SceneConfig { dt: Some(0.0), ..cloth() },
+        SceneConfig { dt: Some(f64::NAN), ..cloth() },
+        SceneConfig { dt: Some(1e-300), ..cloth() },
+        SceneConfig { dt: Some(1e-12), ..cloth() },
+        SceneConfig { frame_time: Some(0.0), ..cloth() },
+        SceneConfig { frame_time: Some(f64::INFINITY), ..cloth() },
+        SceneConfig { frame_time: Some(-1.0 / 60.0), ..cloth() },
+        SceneConfig { backend: Backend::Threads, threads: Some(0), ..cloth() },
+        SceneConfig { backend: Backend::PaperMutex, threads: Some(100_000), ..cloth() },
+    ];
+    for c in bad {
+        match Simulation::new(c.clone()) {
+            Err(HookeError::InvalidConfig { reason }) => assert!(!reason.is_empty()),
+            Err(other) => panic!("{c:?}: expected InvalidConfig, got {other:?}"),
+            Ok(_) => panic!("{c:?}: accepted"),
+        }
+    }
+    for b in [Backend::Gpu, Backend::GpuHybrid] {
+        let r = Simulation::new(SceneConfig { backend: b, ..cloth() });
+        assert!(matches!(r, Err(HookeError::GpuUnavailable { .. })), "{b:?}");
+    }
+    let sim = Simulation::new(cloth()).unwrap();
+    for dt in [Some(-1.0), Some(f64::NAN), Some(1e-12)] {
+        assert!(matches!(sim.set_dt(dt), Err(HookeError::InvalidConfig { .. })), "{dt:?}");
+    }
+    assert!(matches!(sim.set_backend(Backend::Gpu), Err(HookeError::GpuUnavailable { .. })));
+    assert!(matches!(sim.step(u32::MAX), Err(HookeError::InvalidConfig { .. })));
+    sim.step(1).unwrap();
+}
+
+#[test]
+fn too_large_a_fixed_step_is_unstable_with_a_smaller_suggestion() {
+    let sim = Simulation::new(SceneConfig { dt: Some(0.01), ..config(ModelKind::Cloth, "30x30") }).unwrap();
+    let err = (0..100).find_map(|_| sim.step(1).err()).expect("blows up");
+    match err {
+        HookeError::Unstable { step, suggested_dt, .. } => assert!(step > 0 && suggested_dt < 0.01),
+        other => panic!("expected Unstable, got {other:?}"),
+    }
+    sim.reset().unwrap();
+    sim.set_dt(None).unwrap();
+    sim.step(5).unwrap();
+}
+
+#[test]
+fn two_threads_share_one_simulation() {
+    let sim = Simulation::new(config(ModelKind::Cloth, "20x20")).unwrap();
+    let threads: Vec<_> = (0..2)
+        .map(|t| {
+            let sim = Arc::clone(&sim);
+            std::thread::spawn(move || {
+                for _ in 0..20 {
+                    sim.step(1).unwrap();
+                    assert_eq!(sim.positions_bytes().len(), 12 * 400);
+                    if t == 1 {
+                        sim.set_backend(Backend::Threads).unwrap();
+                        sim.set_backend(Backend::Serial).unwrap();
+                    }
+                }
+            })
+        })
+        .collect();
+    for t in threads {
+        t.join().unwrap();
+    }
+    let r = sim.step(0).unwrap();
+    assert!((r.sim_time - 40.0 / 60.0).abs() < 1e-3, "{}", r.sim_time);
+}

@@ -1,0 +1,255 @@
+// The generated Kotlin bindings (package dev.hooke) against the release library, on the JVM.
+// Run by tests/kotlin/run.sh (make test-kotlin).
+package dev.hooke.test
+
+import dev.hooke.*
+import java.nio.ByteBuffer
+import java.nio.ByteOrder
+import java.util.concurrent.CyclicBarrier
+import java.util.concurrent.atomic.AtomicReference
+import kotlin.concurrent.thread
+import kotlin.test.assertFailsWith
+import org.junit.Assert.assertArrayEquals
+import org.junit.Assert.assertEquals
+import org.junit.Assert.assertTrue
+import org.junit.BeforeClass
+import org.junit.Test
+
+/** A config with the apps' defaults: auto dt, 1/60 s frames. */
+fun config(
+    model: ModelKind,
+    resolution: String,
+    integrator: Integrator = Integrator.EULER,
+    backend: Backend = Backend.SERIAL,
+) = SceneConfig(model = model, resolution = resolution, integrator = integrator, backend = backend)
+
+/** Little-endian f32 bytes as floats. */
+fun floats(bytes: ByteArray): FloatArray {
+    val out = FloatArray(bytes.size / 4)
+    ByteBuffer.wrap(bytes).order(ByteOrder.LITTLE_ENDIAN).asFloatBuffer().get(out)
+    return out
+}
+
+/** Little-endian u32 bytes as ints. */
+fun ints(bytes: ByteArray): IntArray {
+    val out = IntArray(bytes.size / 4)
+    ByteBuffer.wrap(bytes).order(ByteOrder.LITTLE_ENDIAN).asIntBuffer().get(out)
+    return out
+}
+
+val MODELS = listOf(
+    ModelKind.CLOTH to "12x10",
+    ModelKind.BOX to "small",
+    ModelKind.SPHERE to "small",
+    ModelKind.TORUS to "small",
+    ModelKind.DROP to "400",
+)
+
+class SimulationTest {
+    companion object {
+        @BeforeClass @JvmStatic fun logging() {
+            initLogging(LogLevel.WARN)
+            initLogging(LogLevel.WARN) // a second call only sets the level
+        }
+    }
+
+    @Test fun everyModelIntegratorAndCpuBackendSteps() {
+        val backends = availableBackends()
+        assertTrue(backends.containsAll(listOf(Backend.SERIAL, Backend.THREADS, Backend.PAPER_MUTEX)))
+        for ((model, res) in MODELS) for (integrator in Integrator.values()) for (backend in backends) {
+            Simulation(config(model, res, integrator, backend)).use { sim ->
+                val r = sim.step(1u)
+                val what = "$model $res $integrator $backend: $r"
+                assertTrue(what, r.steps > 0u && r.simTime > 0.0 && r.energy.isFinite())
+                assertTrue(what, r.totalMs >= 0.0 && r.forceMs >= 0.0 && r.integrateMs >= 0.0 && r.stepsPerSecond > 0.0)
+                assertTrue(what, floats(sim.positionsBytes()).all { it.isFinite() })
+                assertEquals(integrator, sim.config().integrator)
+            }
+        }
+    }
+
+    @Test fun bytesDecodeToNodesAndValidTriangles() {
+        for ((model, res) in MODELS) Simulation(config(model, res)).use { sim ->
+            val n = sim.nodeCount().toInt()
+            val pos = floats(sim.positionsBytes())
+            assertEquals("$model", 3 * n, pos.size)
+            val tri = ints(sim.triangleIndicesBytes())
+            assertEquals("$model", 3 * sim.triangleCount().toInt(), tri.size)
+            assertTrue("$model", tri.isNotEmpty() && tri.all { it in 0 until n })
+            assertTrue("$model", sim.springCount() > 0uL)
+        }
+        // The cloth starts flat: node (i, j) at (i h, 0, j h), h = 1/(W-1).
+        Simulation(config(ModelKind.CLOTH, "12x10")).use { sim ->
+            val pos = floats(sim.positionsBytes())
+            val h = 1.0f / 11
+            assertEquals(120u, sim.nodeCount())
+            assertEquals(5 * h, pos[3 * (2 * 12 + 5)], 1e-6f)
+            assertEquals(0f, pos[3 * (2 * 12 + 5) + 1], 0f)
+            assertEquals(2 * h, pos[3 * (2 * 12 + 5) + 2], 1e-6f)
+        }
+    }
+
+    @Test fun hotSwapsKeepTheState() {
+        Simulation(config(ModelKind.CLOTH, "16x16")).use { sim ->
+            sim.step(3u)
+            for (backend in availableBackends()) {
+                val before = sim.positionsBytes()
+                sim.setBackend(backend)
+                assertArrayEquals("$backend", before, sim.positionsBytes())
+                assertEquals(backend, sim.config().backend)
+                sim.step(1u)
+            }
+            for (integrator in Integrator.values()) {
+                val before = sim.positionsBytes()
+                val time = sim.step(0u).simTime
+                sim.setIntegrator(integrator)
+                assertArrayEquals("$integrator", before, sim.positionsBytes())
+                assertEquals(time, sim.step(0u).simTime, 0.0)
+                sim.step(1u)
+            }
+            sim.reset()
+            Simulation(config(ModelKind.CLOTH, "16x16")).use { fresh ->
+                assertArrayEquals(fresh.positionsBytes(), sim.positionsBytes())
+            }
+            assertEquals(0.0, sim.step(0u).simTime, 0.0)
+        }
+    }
+
+    @Test fun framesAdvanceTheFrameTime() {
+        Simulation(config(ModelKind.CLOTH, "10x10").copy(dt = 1e-3)).use { sim ->
+            var steps = 0u
+            repeat(6) { steps += sim.step(1u).steps }
+            assertEquals(100u, steps) // 0.1 s in steps of 1 ms
+            assertEquals(1e-3, sim.dt(), 1e-9)
+            assertTrue(sim.step(0u).energy.isFinite())
+            sim.setReportEnergy(false)
+            assertTrue(sim.step(1u).energy.isNaN())
+            sim.setDt(null)
+            assertTrue(sim.dt() > 0.0 && sim.dt() <= 1.0 / 60)
+        }
+        Simulation(config(ModelKind.BOX, "small").copy(frameTime = 0.01)).use { sim ->
+            // Simulated time is kept within half a step of frames x frame time.
+            assertEquals(0.05, sim.step(5u).simTime, sim.dt() / 2 + 1e-9)
+            assertEquals(0.5, sim.step(45u).simTime, sim.dt() / 2 + 1e-9)
+        }
+    }
+
+    @Test fun parameterChangesAndPokesKeepTheState() {
+        Simulation(config(ModelKind.TORUS, "small")).use { sim ->
+            sim.step(2u)
+            val before = sim.positionsBytes()
+            sim.setStiffnessScale(3.0)
+            sim.setDamping(2e-3)
+            sim.setDrag(0.2)
+            sim.setGravity(0.0, -1.62, 0.0)
+            assertArrayEquals(before, sim.positionsBytes())
+            assertEquals(6.0e4, sim.config().stiffness!!, 1e-6)
+            assertEquals(Vector3(0.0, -1.62, 0.0), sim.config().gravity)
+            sim.step(2u)
+            assertFailsWith<HookeException.InvalidConfig> { sim.setStiffnessScale(Double.NaN) }
+            assertFailsWith<HookeException.InvalidConfig> { sim.setDamping(-1.0) }
+            assertFailsWith<HookeException.InvalidConfig> { sim.setDrag(Double.POSITIVE_INFINITY) }
+            assertFailsWith<HookeException.InvalidConfig> { sim.setGravity(0.0, Double.NaN, 0.0) }
+        }
+        Simulation(config(ModelKind.CLOTH, "20x20").copy(gravity = Vector3(0.0, 0.0, 0.0))).use { sim ->
+            val e0 = sim.step(0u).energy
+            val moved = sim.poke(0.5, 0.0, 0.5, 0.2, 0.0, 1e-3, 0.0)
+            assertTrue("$moved", moved > 10u)
+            assertTrue(sim.step(1u).energy > e0)
+            assertEquals(0u, sim.poke(5.0, 5.0, 5.0, 0.1, 0.0, 1.0, 0.0))
+            assertFailsWith<HookeException.InvalidConfig> { sim.poke(0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0) }
+            assertFailsWith<HookeException.InvalidConfig> { sim.poke(Double.NaN, 0.0, 0.0, 0.1, 0.0, 1.0, 0.0) }
+        }
+    }
+
+    @Test fun hostileConfigsAreTypedExceptions() {
+        val cloth = config(ModelKind.CLOTH, "10x10")
+        val bad = listOf(
+            config(ModelKind.CLOTH, "0x0"), config(ModelKind.CLOTH, "1x50"), config(ModelKind.CLOTH, "-5x5"),
+            config(ModelKind.CLOTH, "NaNxNaN"), config(ModelKind.CLOTH, "50"), config(ModelKind.CLOTH, "99999999x99999999"),
+            config(ModelKind.CLOTH, "100000x100000"), config(ModelKind.CLOTH, "18446744073709551616x2"),
+            config(ModelKind.BOX, "huge"), config(ModelKind.SPHERE, "0"), config(ModelKind.TORUS, "-1"),
+            config(ModelKind.DROP, "0"), config(ModelKind.DROP, "-3858"), config(ModelKind.DROP, "999999999999"),
+            config(ModelKind.DROP, "3858.5"),
+            cloth.copy(stiffness = Double.NaN), cloth.copy(stiffness = -50.0), cloth.copy(stiffness = 0.0),
+            cloth.copy(stiffness = 1e30), config(ModelKind.BOX, "small").copy(stiffness = Double.NaN),
+            cloth.copy(damping = -1.0), cloth.copy(damping = Double.NaN), cloth.copy(density = 0.0),
+            config(ModelKind.SPHERE, "small").copy(density = -200.0), cloth.copy(drag = Double.POSITIVE_INFINITY),
+            config(ModelKind.BOX, "small").copy(gravity = Vector3(0.0, Double.NaN, 0.0)),
+            cloth.copy(dt = -1e-3), cloth.copy(dt = 0.0), cloth.copy(dt = Double.NaN), cloth.copy(dt = 1e-300),
+            cloth.copy(dt = 1e-12), cloth.copy(frameTime = 0.0), cloth.copy(frameTime = -1.0),
+            cloth.copy(frameTime = Double.POSITIVE_INFINITY),
+            cloth.copy(backend = Backend.THREADS, threads = 0u), cloth.copy(backend = Backend.PAPER_MUTEX, threads = 100000u),
+        )
+        for (c in bad) {
+            val e = assertFailsWith<HookeException.InvalidConfig>("$c") { Simulation(c).close() }
+            assertTrue("$c", e.reason.isNotEmpty())
+        }
+        Simulation(cloth).use { sim ->
+            for (dt in listOf(-1.0, 0.0, Double.NaN, Double.POSITIVE_INFINITY, 1e-12)) {
+                assertFailsWith<HookeException.InvalidConfig>("$dt") { sim.setDt(dt) }
+            }
+            assertFailsWith<HookeException.InvalidConfig> { sim.step(UInt.MAX_VALUE) }
+            sim.step(1u) // still usable
+        }
+    }
+
+    @Test fun gpuBackendsAreUnavailableForNow() {
+        for (backend in listOf(Backend.GPU, Backend.GPU_HYBRID)) {
+            if (backend in availableBackends()) continue // the GPU crate has landed and found an adapter
+            val e = assertFailsWith<HookeException.GpuUnavailable> { Simulation(config(ModelKind.CLOTH, "10x10", backend = backend)) }
+            assertTrue(e.reason.isNotEmpty())
+            Simulation(config(ModelKind.CLOTH, "10x10")).use { sim ->
+                assertFailsWith<HookeException.GpuUnavailable> { sim.setBackend(backend) }
+                assertEquals(Backend.SERIAL, sim.config().backend)
+                sim.step(1u)
+            }
+        }
+    }
+
+    @Test fun tooLargeAStepIsUnstableWithASuggestion() {
+        Simulation(config(ModelKind.CLOTH, "30x30").copy(dt = 0.01)).use { sim ->
+            val e = assertFailsWith<HookeException.Unstable> { repeat(100) { sim.step(1u) } }
+            assertTrue("$e", e.step > 0uL && e.suggestedDt < 0.01 && e.suggestedDt > 0.0)
+            sim.reset()
+            sim.setDt(null)
+            sim.step(5u)
+        }
+    }
+
+    @Test fun closeReleasesTheObject() {
+        val sim = Simulation(config(ModelKind.CLOTH, "10x10"))
+        sim.step(1u)
+        sim.close()
+        sim.close() // twice is harmless
+        assertFailsWith<IllegalStateException> { sim.step(1u) }
+    }
+
+    @Test fun twoThreadsShareOneSimulation() {
+        Simulation(config(ModelKind.CLOTH, "20x20")).use { sim ->
+            val barrier = CyclicBarrier(2)
+            val failure = AtomicReference<Throwable?>(null)
+            val workers = (0 until 2).map { t ->
+                thread {
+                    try {
+                        barrier.await()
+                        repeat(25) {
+                            sim.step(1u)
+                            assertEquals(12 * 400, sim.positionsBytes().size)
+                            if (t == 1) {
+                                sim.setBackend(Backend.THREADS)
+                                sim.setIntegrator(Integrator.VERLET)
+                                sim.setBackend(Backend.SERIAL)
+                            }
+                        }
+                    } catch (e: Throwable) {
+                        failure.set(e)
+                    }
+                }
+            }
+            workers.forEach { it.join() }
+            failure.get()?.let { throw it }
+            assertEquals(50.0 / 60, sim.step(0u).simTime, 1e-3)
+        }
+    }
+}

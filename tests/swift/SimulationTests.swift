@@ -1,0 +1,273 @@
+// The generated Swift bindings (module Hooke) against the release library, with XCTest on Linux.
+// The same cases as tests/kotlin/SimulationTest.kt. Run by tests/swift/run.sh (make test-swift).
+import Foundation
+import Hooke
+import XCTest
+
+func config(_ model: ModelKind, _ resolution: String, _ integrator: Integrator = .euler,
+            _ backend: Backend = .serial) -> SceneConfig {
+    SceneConfig(model: model, resolution: resolution, integrator: integrator, backend: backend)
+}
+
+/// Little-endian f32 bytes as floats.
+func floats(_ data: Data) -> [Float] {
+    data.withUnsafeBytes { raw in
+        (0..<raw.count / 4).map { Float(bitPattern: UInt32(littleEndian: raw.loadUnaligned(fromByteOffset: 4 * $0, as: UInt32.self))) }
+    }
+}
+
+/// Little-endian u32 bytes as integers.
+func u32s(_ data: Data) -> [UInt32] {
+    data.withUnsafeBytes { raw in
+        (0..<raw.count / 4).map { UInt32(littleEndian: raw.loadUnaligned(fromByteOffset: 4 * $0, as: UInt32.self)) }
+    }
+}
+
+let models: [(ModelKind, String)] = [(.cloth, "12x10"), (.box, "small"), (.sphere, "small"), (.torus, "small"), (.drop, "400")]
+let integrators: [Integrator] = [.euler, .midpoint, .rk4, .verlet, .implicit]
+
+/// The error `body` throws, failing the test when it throws none or another type.
+func hookeError(_ what: String, _ body: () throws -> Void) -> HookeError? {
+    do {
+        try body()
+        XCTFail("\(what): no error")
+    } catch let e as HookeError {
+        return e
+    } catch {
+        XCTFail("\(what): \(error) is not a HookeError")
+    }
+    return nil
+}
+
+func assertInvalidConfig(_ what: String, _ body: () throws -> Void) {
+    guard let e = hookeError(what, body) else { return }
+    guard case let .InvalidConfig(reason) = e else { return XCTFail("\(what): \(e) is not InvalidConfig") }
+    XCTAssertFalse(reason.isEmpty, what)
+}
+
+final class SimulationTests: XCTestCase {
+    static let allTests = [
+        ("testEveryModelIntegratorAndCpuBackendSteps", testEveryModelIntegratorAndCpuBackendSteps),
+        ("testBytesDecodeToNodesAndValidTriangles", testBytesDecodeToNodesAndValidTriangles),
+        ("testHotSwapsKeepTheState", testHotSwapsKeepTheState),
+        ("testFramesAdvanceTheFrameTime", testFramesAdvanceTheFrameTime),
+        ("testParameterChangesAndPokesKeepTheState", testParameterChangesAndPokesKeepTheState),
+        ("testHostileConfigsAreTypedErrors", testHostileConfigsAreTypedErrors),
+        ("testGpuBackendsAreUnavailableForNow", testGpuBackendsAreUnavailableForNow),
+        ("testTooLargeAStepIsUnstableWithASuggestion", testTooLargeAStepIsUnstableWithASuggestion),
+        ("testReleasingTheLastReferenceFreesIt", testReleasingTheLastReferenceFreesIt),
+        ("testTwoThreadsShareOneSimulation", testTwoThreadsShareOneSimulation),
+    ]
+
+    override class func setUp() {
+        initLogging(level: .warn)
+        initLogging(level: .warn) // a second call only sets the level
+    }
+
+    func testEveryModelIntegratorAndCpuBackendSteps() throws {
+        let backends = availableBackends()
+        XCTAssertTrue([.serial, .threads, .paperMutex].allSatisfy(backends.contains))
+        for (model, res) in models {
+            for integrator in integrators {
+                for backend in backends {
+                    let sim = try Simulation(config: config(model, res, integrator, backend))
+                    let r = try sim.step(frames: 1)
+                    let what = "\(model) \(res) \(integrator) \(backend): \(r)"
+                    XCTAssertTrue(r.steps > 0 && r.simTime > 0 && r.energy.isFinite, what)
+                    XCTAssertTrue(r.totalMs >= 0 && r.forceMs >= 0 && r.integrateMs >= 0 && r.stepsPerSecond > 0, what)
+                    XCTAssertTrue(floats(sim.positionsBytes()).allSatisfy { $0.isFinite }, what)
+                    XCTAssertEqual(sim.config().integrator, integrator)
+                }
+            }
+        }
+    }
+
+    func testBytesDecodeToNodesAndValidTriangles() throws {
+        for (model, res) in models {
+            let sim = try Simulation(config: config(model, res))
+            let n = Int(sim.nodeCount())
+            XCTAssertEqual(floats(sim.positionsBytes()).count, 3 * n, "\(model)")
+            let tri = u32s(sim.triangleIndicesBytes())
+            XCTAssertEqual(tri.count, 3 * Int(sim.triangleCount()), "\(model)")
+            XCTAssertTrue(!tri.isEmpty && tri.allSatisfy { Int($0) < n }, "\(model)")
+            XCTAssertTrue(sim.springCount() > 0)
+        }
+        // The cloth starts flat: node (i, j) at (i h, 0, j h), h = 1/(W-1).
+        let sim = try Simulation(config: config(.cloth, "12x10"))
+        let pos = floats(sim.positionsBytes())
+        let h: Float = 1.0 / 11
+        XCTAssertEqual(sim.nodeCount(), 120)
+        XCTAssertEqual(pos[3 * (2 * 12 + 5)], 5 * h, accuracy: 1e-6)
+        XCTAssertEqual(pos[3 * (2 * 12 + 5) + 1], 0)
+        XCTAssertEqual(pos[3 * (2 * 12 + 5) + 2], 2 * h, accuracy: 1e-6)
+    }
+
+    func testHotSwapsKeepTheState() throws {
+        let sim = try Simulation(config: config(.cloth, "16x16"))
+        _ = try sim.step(frames: 3)
+        for backend in availableBackends() {
+            let before = sim.positionsBytes()
+            try sim.setBackend(backend: backend)
+            XCTAssertEqual(before, sim.positionsBytes(), "\(backend)")
+            XCTAssertEqual(sim.config().backend, backend)
+            _ = try sim.step(frames: 1)
+        }
+        for integrator in integrators {
+            let before = sim.positionsBytes()
+            let time = try sim.step(frames: 0).simTime
+            try sim.setIntegrator(integrator: integrator)
+            XCTAssertEqual(before, sim.positionsBytes(), "\(integrator)")
+            XCTAssertEqual(time, try sim.step(frames: 0).simTime)
+            _ = try sim.step(frames: 1)
+        }
+        try sim.reset()
+        XCTAssertEqual(try Simulation(config: config(.cloth, "16x16")).positionsBytes(), sim.positionsBytes())
+        XCTAssertEqual(try sim.step(frames: 0).simTime, 0)
+    }
+
+    func testFramesAdvanceTheFrameTime() throws {
+        var c = config(.cloth, "10x10")
+        c.dt = 1e-3
+        let sim = try Simulation(config: c)
+        var steps: UInt32 = 0
+        for _ in 0..<6 { steps += try sim.step(frames: 1).steps }
+        XCTAssertEqual(steps, 100) // 0.1 s in steps of 1 ms
+        XCTAssertEqual(sim.dt(), 1e-3, accuracy: 1e-9)
+        XCTAssertTrue(try sim.step(frames: 0).energy.isFinite)
+        sim.setReportEnergy(on: false)
+        XCTAssertTrue(try sim.step(frames: 1).energy.isNaN)
+        try sim.setDt(dt: nil)
+        XCTAssertTrue(sim.dt() > 0 && sim.dt() <= 1.0 / 60)
+
+        var b = config(.box, "small")
+        b.frameTime = 0.01
+        let body = try Simulation(config: b)
+        // Simulated time is kept within half a step of frames x frame time.
+        XCTAssertEqual(try body.step(frames: 5).simTime, 0.05, accuracy: body.dt() / 2 + 1e-9)
+        XCTAssertEqual(try body.step(frames: 45).simTime, 0.5, accuracy: body.dt() / 2 + 1e-9)
+    }
+
+    func testParameterChangesAndPokesKeepTheState() throws {
+        let sim = try Simulation(config: config(.torus, "small"))
+        _ = try sim.step(frames: 2)
+        let before = sim.positionsBytes()
+        try sim.setStiffnessScale(scale: 3)
+        try sim.setDamping(damping: 2e-3)
+        try sim.setDrag(drag: 0.2)
+        try sim.setGravity(x: 0, y: -1.62, z: 0)
+        XCTAssertEqual(before, sim.positionsBytes())
+        XCTAssertEqual(sim.config().stiffness ?? 0, 6.0e4, accuracy: 1e-6)
+        XCTAssertEqual(sim.config().gravity, Vector3(x: 0, y: -1.62, z: 0))
+        _ = try sim.step(frames: 2)
+        assertInvalidConfig("stiffness scale NaN") { try sim.setStiffnessScale(scale: .nan) }
+        assertInvalidConfig("damping -1") { try sim.setDamping(damping: -1) }
+        assertInvalidConfig("drag inf") { try sim.setDrag(drag: .infinity) }
+        assertInvalidConfig("gravity NaN") { try sim.setGravity(x: 0, y: .nan, z: 0) }
+
+        var c = config(.cloth, "20x20")
+        c.gravity = Vector3(x: 0, y: 0, z: 0)
+        let cloth = try Simulation(config: c)
+        let e0 = try cloth.step(frames: 0).energy
+        let moved = try cloth.poke(x: 0.5, y: 0, z: 0.5, radius: 0.2, impulseX: 0, impulseY: 1e-3, impulseZ: 0)
+        XCTAssertTrue(moved > 10, "\(moved)")
+        XCTAssertTrue(try cloth.step(frames: 1).energy > e0)
+        XCTAssertEqual(try cloth.poke(x: 5, y: 5, z: 5, radius: 0.1, impulseX: 0, impulseY: 1, impulseZ: 0), 0)
+        assertInvalidConfig("radius -1") { _ = try cloth.poke(x: 0, y: 0, z: 0, radius: -1, impulseX: 0, impulseY: 1, impulseZ: 0) }
+        assertInvalidConfig("x NaN") { _ = try cloth.poke(x: .nan, y: 0, z: 0, radius: 0.1, impulseX: 0, impulseY: 1, impulseZ: 0) }
+    }
+
+    func testHostileConfigsAreTypedErrors() throws {
+        let cloth = config(.cloth, "10x10")
+        func with(_ base: SceneConfig, _ change: (inout SceneConfig) -> Void) -> SceneConfig {
+            var c = base
+            change(&c)
+            return c
+        }
+        let bad: [SceneConfig] = [
+            config(.cloth, "0x0"), config(.cloth, "1x50"), config(.cloth, "-5x5"), config(.cloth, "NaNxNaN"),
+            config(.cloth, "50"), config(.cloth, "99999999x99999999"), config(.cloth, "100000x100000"),
+            config(.cloth, "18446744073709551616x2"), config(.box, "huge"), config(.sphere, "0"), config(.torus, "-1"),
+            config(.drop, "0"), config(.drop, "-3858"), config(.drop, "999999999999"), config(.drop, "3858.5"),
+            with(cloth) { $0.stiffness = .nan }, with(cloth) { $0.stiffness = -50 }, with(cloth) { $0.stiffness = 0 },
+            with(cloth) { $0.stiffness = 1e30 }, with(config(.box, "small")) { $0.stiffness = .nan },
+            with(cloth) { $0.damping = -1 }, with(cloth) { $0.damping = .nan }, with(cloth) { $0.density = 0 },
+            with(config(.sphere, "small")) { $0.density = -200 }, with(cloth) { $0.drag = .infinity },
+            with(config(.box, "small")) { $0.gravity = Vector3(x: 0, y: .nan, z: 0) },
+            with(cloth) { $0.dt = -1e-3 }, with(cloth) { $0.dt = 0 }, with(cloth) { $0.dt = .nan },
+            with(cloth) { $0.dt = 1e-300 }, with(cloth) { $0.dt = 1e-12 }, with(cloth) { $0.frameTime = 0 },
+            with(cloth) { $0.frameTime = -1 }, with(cloth) { $0.frameTime = .infinity },
+            with(cloth) { $0.backend = .threads; $0.threads = 0 },
+            with(cloth) { $0.backend = .paperMutex; $0.threads = 100_000 },
+        ]
+        for c in bad {
+            assertInvalidConfig("\(c)") { _ = try Simulation(config: c) }
+        }
+        let sim = try Simulation(config: cloth)
+        for dt in [-1.0, 0, .nan, .infinity, 1e-12] {
+            assertInvalidConfig("dt \(dt)") { try sim.setDt(dt: dt) }
+        }
+        assertInvalidConfig("step(UInt32.max)") { _ = try sim.step(frames: .max) }
+        _ = try sim.step(frames: 1) // still usable
+    }
+
+    func testGpuBackendsAreUnavailableForNow() throws {
+        for backend in [Backend.gpu, .gpuHybrid] where !availableBackends().contains(backend) {
+            let e = hookeError("\(backend)") { _ = try Simulation(config: config(.cloth, "10x10", .euler, backend)) }
+            guard case let .GpuUnavailable(reason)? = e else { return XCTFail("\(String(describing: e))") }
+            XCTAssertFalse(reason.isEmpty)
+            let sim = try Simulation(config: config(.cloth, "10x10"))
+            let swap = hookeError("swap to \(backend)") { try sim.setBackend(backend: backend) }
+            guard case .GpuUnavailable? = swap else { return XCTFail("\(String(describing: swap))") }
+            XCTAssertEqual(sim.config().backend, .serial)
+            _ = try sim.step(frames: 1)
+        }
+    }
+
+    func testTooLargeAStepIsUnstableWithASuggestion() throws {
+        var c = config(.cloth, "30x30")
+        c.dt = 0.01
+        let sim = try Simulation(config: c)
+        let e = hookeError("dt 0.01") { for _ in 0..<100 { _ = try sim.step(frames: 1) } }
+        guard case let .Unstable(step, _, suggestedDt)? = e else { return XCTFail("\(String(describing: e))") }
+        XCTAssertTrue(step > 0 && suggestedDt > 0 && suggestedDt < 0.01)
+        try sim.reset()
+        try sim.setDt(dt: nil)
+        _ = try sim.step(frames: 5)
+    }
+
+    func testReleasingTheLastReferenceFreesIt() throws {
+        weak var weakSim: Simulation?
+        func use() throws {
+            let sim = try Simulation(config: config(.cloth, "10x10"))
+            weakSim = sim
+            _ = try sim.step(frames: 1)
+        }
+        try use()
+        XCTAssertNil(weakSim, "the Rust object is freed with the last Swift reference")
+    }
+
+    func testTwoThreadsShareOneSimulation() throws {
+        let sim = try Simulation(config: config(.cloth, "20x20"))
+        let lock = NSLock()
+        var failures: [String] = []
+        DispatchQueue.concurrentPerform(iterations: 2) { t in
+            do {
+                for _ in 0..<25 {
+                    _ = try sim.step(frames: 1)
+                    if sim.positionsBytes().count != 12 * 400 { throw NSError(domain: "bytes", code: 1) }
+                    if t == 1 {
+                        try sim.setBackend(backend: .threads)
+                        try sim.setIntegrator(integrator: .verlet)
+                        try sim.setBackend(backend: .serial)
+                    }
+                }
+            } catch {
+                lock.lock()
+                failures.append("\(error)")
+                lock.unlock()
+            }
+        }
+        XCTAssertEqual(failures, [])
+        XCTAssertEqual(try sim.step(frames: 0).simTime, 50.0 / 60, accuracy: 1e-3)
+    }
+}

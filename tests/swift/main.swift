@@ -1,0 +1,4 @@
+// XCTest entry point for Linux without SwiftPM (test discovery needs `swift test`).
+import XCTest
+
+XCTMain([testCase(SimulationTests.allTests)])
