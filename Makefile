@@ -2,6 +2,8 @@
 SHELL := /bin/bash
 CARGO ?= cargo
 export PATH := $(HOME)/.cargo/bin:$(PATH)
+# Mesa: no display probing (quiets "XDG_RUNTIME_DIR is invalid" where a GPU adapter is listed).
+export NODEVICE_SELECT := 1
 HOOKE := target/release/hooke
 
 .PHONY: all setup build demo bench test test-fast lint gpu-deps android ios clean

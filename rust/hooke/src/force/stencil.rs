@@ -91,20 +91,51 @@ impl<T: Real> Stencil<T> {
         exec.run(bands, &|band| {
             let rows = g.h * band / bands..g.h * (band + 1) / bands;
             let mut s = scratch[band].lock().unwrap_or_else(|e| e.into_inner());
+            let b = Band { model, g, x, v, rows, block_rows, update };
             #[cfg(target_arch = "x86_64")]
             let ns = if super::stencil_avx512::applies::<T>() {
                 s.fit(g.w, block_rows, 2);
-                super::stencil_avx512::band(model, g, x, v, rows, block_rows, &mut s, update)
+                super::stencil_avx512::band(&b, &mut s)
             } else {
                 s.fit(g.w, block_rows, 1);
-                band_rows(model, g, x, v, rows, block_rows, &mut s, update)
+                band_rows(&b, &mut s)
             };
             #[cfg(not(target_arch = "x86_64"))]
             s.fit(g.w, block_rows, 1);
             #[cfg(not(target_arch = "x86_64"))]
-            let ns = band_rows(model, g, x, v, rows, block_rows, &mut s, update);
+            let ns = band_rows(&b, &mut s);
             update_ns.fetch_add(ns, Ordering::Relaxed);
         });
+    }
+}
+
+/// One band's work: what it reads, which rows, and whom it hands finished blocks to.
+pub(super) struct Band<'a, T> {
+    pub model: &'a Model<T>,
+    pub g: &'a GridSprings<T>,
+    pub x: &'a Vec3s<T>,
+    pub v: &'a Vec3s<T>,
+    pub rows: Range<usize>,
+    /// Rows per block handed to `update`.
+    pub block_rows: usize,
+    pub update: &'a Update<'a, T>,
+}
+
+impl<T: Real> Band<'_, T> {
+    /// After row `j`: whether the block that started at `block_start` is full.
+    pub(super) fn block_done(&self, block_start: usize, j: usize) -> bool {
+        j + 1 - block_start == self.block_rows || j + 1 == self.rows.end
+    }
+
+    /// Hands rows `block_start..=j` (their accelerations first in `acc`) to the
+    /// update; returns the nanoseconds it took.
+    pub(super) fn hand_off(&self, block_start: usize, j: usize, acc: [&[T]; 3]) -> u64 {
+        let w = self.g.w;
+        let len = (j + 1 - block_start) * w;
+        let t = Instant::now();
+        let mut block = Block::new(block_start * w..(j + 1) * w);
+        (self.update)(&mut block, acc.map(|c| &c[..len]));
+        t.elapsed().as_nanos() as u64
     }
 }
 
@@ -132,33 +163,14 @@ fn zero<T: Real>(f: &mut Vec3s<T>) {
 }
 
 multiversion! {
-    /// Runs one band of rows; returns nanoseconds spent in `update`.
-    fn band_rows_into<T: Real>(
-        model: &Model<T>,
-        g: &GridSprings<T>,
-        x: &Vec3s<T>,
-        v: &Vec3s<T>,
-        rows: Range<usize>,
-        block_rows: usize,
-        s: &mut RowScratch<T>,
-        update: &Update<T>,
-        ns: &mut u64,
-    ) => band_body
+    /// Runs one band of rows, adding the nanoseconds spent in `update` to `ns`.
+    fn band_rows_into<T: Real>(b: &Band<T>, s: &mut RowScratch<T>, ns: &mut u64) => band_body
 }
 
-#[allow(clippy::too_many_arguments)]
-fn band_rows<T: Real>(
-    model: &Model<T>,
-    g: &GridSprings<T>,
-    x: &Vec3s<T>,
-    v: &Vec3s<T>,
-    rows: Range<usize>,
-    block_rows: usize,
-    s: &mut RowScratch<T>,
-    update: &Update<T>,
-) -> u64 {
+/// Runs one band of rows; returns nanoseconds spent in `update`.
+fn band_rows<T: Real>(b: &Band<T>, s: &mut RowScratch<T>) -> u64 {
     let mut ns = 0;
-    band_rows_into(model, g, x, v, rows, block_rows, s, update, &mut ns);
+    band_rows_into(b, s, &mut ns);
     ns
 }
 
@@ -223,18 +235,8 @@ fn down_springs<T: Real>(
 }
 
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn band_body<T: Real>(
-    model: &Model<T>,
-    g: &GridSprings<T>,
-    x: &Vec3s<T>,
-    v: &Vec3s<T>,
-    rows: Range<usize>,
-    block_rows: usize,
-    s: &mut RowScratch<T>,
-    update: &Update<T>,
-    ns: &mut u64,
-) {
+fn band_body<T: Real>(b: &Band<T>, s: &mut RowScratch<T>, ns: &mut u64) {
+    let (model, g, x, v, rows) = (b.model, b.g, b.x, b.v, b.rows.clone());
     let w = g.w;
     let r0 = rows.start;
     // Prime the rolling buffers with the two rows above the band (zero above the grid).
@@ -302,12 +304,8 @@ fn band_body<T: Real>(
                 out[i] = accel(inv_m[i], f, gc);
             }
         }
-        if j + 1 - block_start == block_rows || j + 1 == rows.end {
-            let len = (j + 1 - block_start) * w;
-            let t = Instant::now();
-            let mut block = Block::new(block_start * w..(j + 1) * w);
-            update(&mut block, s.acc.range(0..len));
-            *ns += t.elapsed().as_nanos() as u64;
+        if b.block_done(block_start, j) {
+            *ns += b.hand_off(block_start, j, s.acc.components());
             block_start = j + 1;
         }
     }

@@ -11,13 +11,10 @@
 
 use std::any::TypeId;
 use std::arch::x86_64::*;
-use std::ops::Range;
-use std::time::Instant;
 
-use super::stencil::RowScratch;
-use crate::backend::{Block, Update};
-use crate::model::{GridSprings, SpringParams};
-use crate::{Model, Real, Vec3s};
+use super::stencil::{Band, RowScratch};
+use crate::model::SpringParams;
+use crate::{Real, Vec3s};
 
 /// `s` as f32; only called when `T` is f32.
 fn f32s<T: Real>(s: &[T]) -> &[f32] {
@@ -204,34 +201,15 @@ fn row(gr: &Grid, j: usize, r: &mut Rolling, mut acc: Option<(&mut Vec3s<f32>, u
 ///
 /// # Panics
 /// If `T` is not f32 or the CPU lacks AVX-512F (callers check [`applies`]).
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn band<T: Real>(
-    model: &Model<T>,
-    g: &GridSprings<T>,
-    x: &Vec3s<T>,
-    v: &Vec3s<T>,
-    rows: Range<usize>,
-    block_rows: usize,
-    s: &mut RowScratch<T>,
-    update: &Update<T>,
-) -> u64 {
+pub(crate) fn band<T: Real>(b: &Band<T>, s: &mut RowScratch<T>) -> u64 {
     assert!(applies::<T>() && is_x86_feature_detected!("avx512f"));
     // SAFETY: AVX-512F is present (checked above).
-    unsafe { band_avx512(model, g, x, v, rows, block_rows, s, update) }
+    unsafe { band_avx512(b, s) }
 }
 
 #[target_feature(enable = "avx512f")]
-#[allow(clippy::too_many_arguments)]
-fn band_avx512<T: Real>(
-    model: &Model<T>,
-    g: &GridSprings<T>,
-    x: &Vec3s<T>,
-    v: &Vec3s<T>,
-    rows: Range<usize>,
-    block_rows: usize,
-    s: &mut RowScratch<T>,
-    update: &Update<T>,
-) -> u64 {
+fn band_avx512<T: Real>(b: &Band<T>, s: &mut RowScratch<T>) -> u64 {
+    let (model, g, x, v, rows) = (b.model, b.g, b.x, b.v, b.rows.clone());
     let gr = Grid {
         w: g.w,
         h: g.h,
@@ -264,14 +242,9 @@ fn band_avx512<T: Real>(
     let mut block_start = r0;
     for j in rows.clone() {
         row(&gr, j, &mut r, Some((&mut *acc, (j - block_start) * w)));
-        if j + 1 - block_start == block_rows || j + 1 == rows.end {
-            let len = (j + 1 - block_start) * w;
-            let t = Instant::now();
-            let mut block = Block::new(block_start * w..(j + 1) * w);
-            let a = [&acc.x[..len], &acc.y[..len], &acc.z[..len]];
+        if b.block_done(block_start, j) {
             // The update takes T slices: T is f32 here, so view them back.
-            update(&mut block, a.map(|c| back::<T>(c)));
-            ns += t.elapsed().as_nanos() as u64;
+            ns += b.hand_off(block_start, j, [&acc.x, &acc.y, &acc.z].map(|c| back::<T>(c)));
             block_start = j + 1;
         }
     }
