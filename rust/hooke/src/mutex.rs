@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use crate::backend::{Backend, Pass, PhaseTimes, Update};
 use crate::cpu::{Exec, run_pass};
-use crate::force::{BLOCK_NODES, accel, spring_force};
+use crate::force::{BLOCK_NODES, set_accel, spring_force};
 use crate::model::{SpringList, Springs};
 use crate::{Model, Real, Vec3s, backend::Block, cpu::BackendError};
 
@@ -99,10 +99,7 @@ impl<T: Real> Backend<T> for PaperMutex<T> {
                 let r = b * BLOCK_NODES..((b + 1) * BLOCK_NODES).min(n);
                 for (l, i) in r.clone().enumerate() {
                     let f = *force[i].lock().unwrap_or_else(|e| e.into_inner());
-                    let im = model.node_inv_mass[i];
-                    a.x[l] = accel(im, f[0], g[0]);
-                    a.y[l] = accel(im, f[1], g[1]);
-                    a.z[l] = accel(im, f[2], g[2]);
+                    set_accel(&mut a, l, model.node_inv_mass[i], f, g);
                 }
                 update(&mut Block::new(r.clone()), a.range(0..r.len()));
             }

@@ -41,6 +41,11 @@ impl<T: Real> Vec3s<T> {
         [self.x[i].to_f64(), self.y[i].to_f64(), self.z[i].to_f64()]
     }
 
+    /// Node `i` in the field's own scalar.
+    pub fn get_t(&self, i: usize) -> [T; 3] {
+        [self.x[i], self.y[i], self.z[i]]
+    }
+
     pub fn set(&mut self, i: usize, p: [f64; 3]) {
         self.x[i] = T::from_f64(p[0]);
         self.y[i] = T::from_f64(p[1]);

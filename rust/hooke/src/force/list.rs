@@ -7,7 +7,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
-use super::{BLOCK_NODES, accel, spring_force};
+use super::{BLOCK_NODES, set_accel, spring_force};
 use crate::backend::{Block, Out, Update};
 use crate::cpu::Exec;
 use crate::model::{INCIDENCE_B, SpringList};
@@ -180,10 +180,7 @@ impl<T: Real> ListEval<T> {
                     ListMode::Colored => {
                         let g = model.gravity;
                         for (l, i) in r.clone().enumerate() {
-                            let im = model.node_inv_mass[i];
-                            a.x[l] = accel(im, node_force.x[i], g[0]);
-                            a.y[l] = accel(im, node_force.y[i], g[1]);
-                            a.z[l] = accel(im, node_force.z[i], g[2]);
+                            set_accel(&mut a, l, model.node_inv_mass[i], node_force.get_t(i), g);
                         }
                     }
                 }
@@ -197,13 +194,7 @@ impl<T: Real> ListEval<T> {
 }
 
 /// Force on end `a` of springs `first..first + out.len()`.
-#[allow(clippy::too_many_arguments)]
 fn pair_forces<T: Real>(list: &SpringList<T>, x: &Vec3s<T>, v: &Vec3s<T>, first: usize, out: [&mut [T]; 3]) {
-    pair_forces_body(list, x, v, first, out)
-}
-
-#[inline(always)]
-fn pair_forces_body<T: Real>(list: &SpringList<T>, x: &Vec3s<T>, v: &Vec3s<T>, first: usize, out: [&mut [T]; 3]) {
     let [o0, o1, o2] = out;
     let n = o0.len();
     let (o1, o2) = (&mut o1[..n], &mut o2[..n]);
@@ -222,20 +213,7 @@ fn pair_forces_body<T: Real>(list: &SpringList<T>, x: &Vec3s<T>, v: &Vec3s<T>, f
 }
 
 /// Accelerations of nodes `first..first + len` from the per-spring forces.
-#[allow(clippy::too_many_arguments)]
 fn gather_pairs<T: Real>(
-    model: &Model<T>,
-    list: &SpringList<T>,
-    sf: &Vec3s<T>,
-    first: usize,
-    len: usize,
-    a: &mut Vec3s<T>,
-) {
-    gather_pairs_body(model, list, sf, first, len, a)
-}
-
-#[inline(always)]
-fn gather_pairs_body<T: Real>(
     model: &Model<T>,
     list: &SpringList<T>,
     sf: &Vec3s<T>,
@@ -255,30 +233,13 @@ fn gather_pairs_body<T: Real>(
             f[1] += sign * sf.y[s];
             f[2] += sign * sf.z[s];
         }
-        let im = model.node_inv_mass[i];
-        a.x[l] = accel(im, f[0], g[0]);
-        a.y[l] = accel(im, f[1], g[1]);
-        a.z[l] = accel(im, f[2], g[2]);
+        set_accel(a, l, model.node_inv_mass[i], f, g);
     }
 }
 
 /// Accelerations of nodes `first..first + len`, each spring evaluated from this end.
 #[allow(clippy::too_many_arguments)]
 fn gather_nodes<T: Real>(
-    model: &Model<T>,
-    list: &SpringList<T>,
-    x: &Vec3s<T>,
-    v: &Vec3s<T>,
-    first: usize,
-    len: usize,
-    a: &mut Vec3s<T>,
-) {
-    gather_nodes_body(model, list, x, v, first, len, a)
-}
-
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn gather_nodes_body<T: Real>(
     model: &Model<T>,
     list: &SpringList<T>,
     x: &Vec3s<T>,
@@ -303,9 +264,6 @@ fn gather_nodes_body<T: Real>(
             f[1] += fs[1];
             f[2] += fs[2];
         }
-        let im = model.node_inv_mass[i];
-        a.x[l] = accel(im, f[0], g[0]);
-        a.y[l] = accel(im, f[1], g[1]);
-        a.z[l] = accel(im, f[2], g[2]);
+        set_accel(a, l, model.node_inv_mass[i], f, g);
     }
 }

@@ -12,7 +12,7 @@ pub(crate) mod list;
 pub(crate) mod stencil;
 mod stencil_avx512;
 
-use crate::{Real, model::SpringParams};
+use crate::{Real, Vec3s, model::SpringParams};
 
 /// Force on end `a` of a spring with `d = x_b - x_a`, `dv = v_b - v_a`:
 /// `(k (l - L) + c dv·u) u` with `u = d / l`. End `b` gets the negation.
@@ -58,6 +58,14 @@ pub(crate) fn spring_forces_into<T: Real>(
 #[inline(always)]
 pub(crate) fn accel<T: Real>(inv_mass: T, f: T, g: T) -> T {
     if inv_mass > T::ZERO { inv_mass * f + g } else { T::ZERO }
+}
+
+/// Writes node `l`'s acceleration from its net force `f` (zero when pinned).
+#[inline(always)]
+pub(crate) fn set_accel<T: Real>(a: &mut Vec3s<T>, l: usize, inv_mass: T, f: [T; 3], g: [T; 3]) {
+    a.x[l] = accel(inv_mass, f[0], g[0]);
+    a.y[l] = accel(inv_mass, f[1], g[1]);
+    a.z[l] = accel(inv_mass, f[2], g[2]);
 }
 
 /// Nodes per block handed to an update: small enough to stay in L1/L2.
