@@ -90,6 +90,56 @@ pub struct Timing {
     pub steps: u64,
 }
 
+/// What a run was, beside its timing: the parts of a [`Record`] that differ by backend.
+pub struct Run {
+    pub nodes: usize,
+    pub springs: usize,
+    pub threads: usize,
+    pub layout: String,
+    pub precision: &'static str,
+    pub dt: f64,
+    pub adapter: Option<String>,
+}
+
+impl Record {
+    /// The record of one timed run, with `sums` the position sums after the check steps.
+    pub fn new(
+        label: &SceneLabel,
+        kind: IntegratorKind,
+        backend: &str,
+        run: Run,
+        check_steps: u64,
+        timing: &Timing,
+        sums: [f64; 3],
+    ) -> Record {
+        Record {
+            scene: label.scene.clone(),
+            size: label.size.clone(),
+            nodes: run.nodes,
+            springs: run.springs,
+            springs_paper: 2 * run.springs,
+            integrator: kind.name().into(),
+            backend: backend.into(),
+            threads: run.threads,
+            layout: run.layout,
+            precision: run.precision.into(),
+            simd: SimdLevel::current().name().into(),
+            dt: run.dt,
+            steps: timing.steps,
+            check_steps,
+            ms_per_step: timing.median_ms,
+            ms_min: timing.min_ms,
+            force_ms: timing.force_ms,
+            integrate_ms: timing.integrate_ms,
+            force_evals_per_step: timing.evals_per_step,
+            sum_xyz: sums.iter().sum(),
+            sum_y: sums[1],
+            peak_rss_mb: rss::peak_mb(),
+            adapter: run.adapter,
+        }
+    }
+}
+
 fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return f64::NAN;
@@ -293,29 +343,14 @@ fn bench_one<T: Real>(
     let sums = sim.state().pos.sum_f64();
     let timing = time_steps(&mut sim, args.steps, args.steps, None, &pb)?;
     pb.finish_and_clear();
-    Ok(Record {
-        scene: label.scene.clone(),
-        size: label.size.clone(),
+    let run = Run {
         nodes,
         springs,
-        springs_paper: 2 * springs,
-        integrator: kind.name().into(),
-        backend: back.into(),
         threads: used_threads,
         layout: layout_name,
-        precision: T::NAME.into(),
-        simd: SimdLevel::current().name().into(),
+        precision: T::NAME,
         dt: sim.dt(),
-        steps: timing.steps,
-        check_steps: args.check_steps,
-        ms_per_step: timing.median_ms,
-        ms_min: timing.min_ms,
-        force_ms: timing.force_ms,
-        integrate_ms: timing.integrate_ms,
-        force_evals_per_step: timing.evals_per_step,
-        sum_xyz: sums.iter().sum(),
-        sum_y: sums[1],
-        peak_rss_mb: rss::peak_mb(),
         adapter: crate::gpu::adapter_for(back),
-    })
+    };
+    Ok(Record::new(label, kind, back, run, args.check_steps, &timing, sums))
 }

@@ -13,12 +13,11 @@ use std::any::Any;
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
-use hooke::{Backend, Cpu, IntegratorKind, Layout, Model, Real, Scene, SimdLevel};
+use hooke::{Backend, Cpu, IntegratorKind, Layout, Model, Real, Scene};
 use hooke_gpu::{ForceLayout, Gpu, GpuError, GpuHybrid, GpuOptions, GpuSimulation, SimOptions};
 
-use crate::bench::{BenchArgs, Record, Timing};
+use crate::bench::{BenchArgs, Record, Run, Timing};
 use crate::error::CliError;
-use crate::rss;
 use crate::scenes::SceneLabel;
 
 /// The GPU, opened once per process.
@@ -233,29 +232,14 @@ pub fn bench_gpu<T: Real>(
     }
     let sums = checked.pos.sum_f64();
     let timing = time_batches(&mut sim, args.steps, args.steps, None)?;
-    Ok(Record {
-        scene: label.scene.clone(),
-        size: label.size.clone(),
+    let run = Run {
         nodes,
         springs,
-        springs_paper: 2 * springs,
-        integrator: kind.name().into(),
-        backend: "gpu".into(),
         threads: 1,
         layout: sim.layout().name().into(),
-        precision: "f32".into(),
-        simd: SimdLevel::current().name().into(),
+        precision: "f32",
         dt: sim.dt(),
-        steps: timing.steps,
-        check_steps: args.check_steps,
-        ms_per_step: timing.median_ms,
-        ms_min: timing.min_ms,
-        force_ms: timing.force_ms,
-        integrate_ms: timing.integrate_ms,
-        force_evals_per_step: timing.evals_per_step,
-        sum_xyz: sums.iter().sum(),
-        sum_y: sums[1],
-        peak_rss_mb: rss::peak_mb(),
         adapter: Some(sim.adapter_name().to_string()),
-    })
+    };
+    Ok(Record::new(label, kind, "gpu", run, args.check_steps, &timing, sums))
 }
