@@ -42,15 +42,7 @@ fn load(field: u32, i: u32) -> vec3<f32> {
     return vec3<f32>(fields[field + i], fields[field + s + i], fields[field + 2u * s + i]);
 }
 
-// Force on end a of a spring with d = x_b - x_a, dv = v_b - v_a: (k (l - L) + c dv·u) u.
-fn spring_force(d: vec3<f32>, dv: vec3<f32>, k: f32, rest: f32, c: f32) -> vec3<f32> {
-    let l = sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
-    // A zero-length spring has no direction: no force (not NaN).
-    let inv = select(0.0, 1.0 / l, l > 0.0);
-    let dvd = d.x * dv.x + d.y * dv.y + d.z * dv.z;
-    let coef = (k * (l - rest) + c * dvd * inv) * inv;
-    return coef * d;
-}
+// spring_force comes from shaders/spring.wgsl, prepended when the pass is built.
 
 @compute @workgroup_size(64)
 fn main(

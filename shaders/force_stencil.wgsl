@@ -44,19 +44,14 @@ fn load(field: u32, i: u32) -> vec3<f32> {
     return vec3<f32>(fields[field + i], fields[field + s + i], fields[field + 2u * s + i]);
 }
 
-// Force on end a of a spring with d = x_b - x_a, dv = v_b - v_a: (k (l - L) + c dv·u) u.
-fn spring_force(d: vec3<f32>, dv: vec3<f32>, p: Family) -> vec3<f32> {
-    let l = sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
-    // A zero-length spring has no direction: no force (not NaN).
-    let inv = select(0.0, 1.0 / l, l > 0.0);
-    let dvd = d.x * dv.x + d.y * dv.y + d.z * dv.z;
-    let coef = (p.k * (l - p.rest) + p.c * dvd * inv) * inv;
-    return coef * d;
+// One stencil family's spring; spring_force comes from shaders/spring.wgsl.
+fn family_force(d: vec3<f32>, dv: vec3<f32>, p: Family) -> vec3<f32> {
+    return spring_force(d, dv, p.k, p.rest, p.c);
 }
 
 // Force on node `i` (at xi, vi) from the spring to node `o`.
 fn pull(o: u32, xi: vec3<f32>, vi: vec3<f32>, p: Family) -> vec3<f32> {
-    return spring_force(load(params.x, o) - xi, load(params.v, o) - vi, p);
+    return family_force(load(params.x, o) - xi, load(params.v, o) - vi, p);
 }
 
 @compute @workgroup_size(64)
