@@ -45,7 +45,7 @@ gpu-deps:
 
 # Every test: formatting, lints, unit/integration tests (release: the 1,000-step checks are real).
 # The GPU tests run on lavapipe where it is installed (NODEVICE_SELECT: no display probing).
-test: lint gpu-deps test-kotlin test-swift check-mobile
+test: lint gpu-deps test-kotlin test-swift test-android-core test-ios-core check-mobile
 	if [ -f $(LVP_ICD) ]; then export WGPU_BACKEND=vulkan VK_ICD_FILENAMES=$(LVP_ICD) NODEVICE_SELECT=1; fi; \
 	RUST_BACKTRACE=0 $(CARGO) test --release --workspace
 
@@ -78,11 +78,21 @@ check-mobile: setup
 	$(CARGO) check --target aarch64-linux-android -p hooke-ffi
 	$(CARGO) check --target aarch64-apple-ios -p hooke-ffi
 
+# The apps' logic that is not UI, compiled with the generated bindings and tested against the
+# release library on Linux (JVM / Linux Swift); the UI layers build only with the platform SDKs.
+.PHONY: test-android-core test-ios-core
+test-android-core: bindings
+	bash android-app/scripts/test-jvm.sh $(FFI_LIB_DIR) target/bindings/kotlin
+
+test-ios-core: bindings
+	bash ios-app/scripts/test-linux.sh $(FFI_LIB_DIR) target/bindings/swift
+
+# The apps: need the Android SDK/NDK + cargo-ndk, or macOS with Xcode; each script says what is missing.
 android:
-	@echo "make android: the Android app is not built yet (issue 7); it needs the Android SDK/NDK and cargo-ndk."; exit 2
+	bash android-app/scripts/build.sh
 
 ios:
-	@echo "make ios: the iOS app is not built yet (issue 8); it needs macOS with Xcode."; exit 2
+	bash ios-app/scripts/build.sh
 
 clean:
 	$(CARGO) clean
