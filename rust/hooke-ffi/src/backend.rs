@@ -1,14 +1,15 @@
 //! Backends by their FFI name: the one place a backend is constructed.
 //!
-//! The GPU crate (`hooke-gpu`) plugs in here: `GpuHybrid` is a core
-//! [`hooke::Backend`] and becomes one more arm of [`make_backend`];
-//! the device-resident `gpu` backend steps a `GpuSimulation` instead of a core
-//! one, so it becomes a second engine in `simulation::Inner` built here too,
-//! and [`available_backends`] asks for an adapter once.
+//! The CPU backends and `gpu-hybrid` are core [`hooke::Backend`]s that a
+//! core simulation steps. The device-resident `gpu` backend steps a
+//! `hooke_gpu::GpuSimulation` instead (`simulation::Inner` keeps one beside
+//! the core simulation); [`make_engine`] says which of the two a backend is.
 
 use hooke::{Cpu, PaperMutex};
+use hooke_gpu::{ErrorSlot, Gpu, GpuHybrid};
 
 use crate::error::{HookeError, Result};
+use crate::gpu::shared_gpu;
 
 /// Where the force evaluation runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, uniffi::Enum)]
@@ -41,7 +42,7 @@ impl Backend {
         }
     }
 
-    fn is_gpu(self) -> bool {
+    pub(crate) fn is_gpu(self) -> bool {
         matches!(self, Backend::Gpu | Backend::GpuHybrid)
     }
 }
@@ -49,33 +50,46 @@ impl Backend {
 /// The most worker threads a config may ask for.
 pub const MAX_THREADS: u32 = 256;
 
-/// The backends that can run on this device (the GPU ones once the GPU crate
-/// is linked and finds an adapter).
+/// The backends that can run on this device: the CPU ones, and the GPU ones
+/// when an adapter exists (probed once per process).
 #[uniffi::export]
 pub fn available_backends() -> Vec<Backend> {
-    Backend::ALL.into_iter().filter(|b| gpu_unavailable_reason(*b).is_none()).collect()
-}
-
-/// Makes the core backend `kind`; the threaded ones get `threads` workers
-/// (default every core).
-///
-/// # Errors
-/// `InvalidConfig` for 0 or more than [`MAX_THREADS`] threads or when the
-/// threads cannot start; `GpuUnavailable` for the GPU backends in this build.
-pub(crate) fn make_backend(kind: Backend, threads: Option<u32>) -> Result<Box<dyn hooke::Backend<f32>>> {
-    Ok(match kind {
-        Backend::Serial => Box::new(Cpu::serial()),
-        Backend::Threads => Box::new(Cpu::threads(resolve_threads(threads)?)?),
-        Backend::PaperMutex => Box::new(PaperMutex::new(resolve_threads(threads)?)?),
-        Backend::Gpu | Backend::GpuHybrid => {
-            return Err(HookeError::GpuUnavailable { reason: gpu_unavailable_reason(kind).unwrap_or_default() });
-        }
+    crate::error::guarded_or("available_backends", Vec::new(), || {
+        let gpu = shared_gpu().is_ok();
+        Backend::ALL.into_iter().filter(|b| gpu || !b.is_gpu()).collect()
     })
 }
 
-/// Why a GPU backend cannot run, if it cannot.
-fn gpu_unavailable_reason(kind: Backend) -> Option<String> {
-    kind.is_gpu().then(|| format!("the {} backend is not part of this build yet (hooke-gpu)", kind.name()))
+/// What steps a simulation on some backend.
+pub(crate) enum Engine {
+    /// A core backend; `errors` is where `gpu-hybrid` leaves a failed evaluation's cause.
+    Core { backend: Box<dyn hooke::Backend<f32>>, errors: Option<ErrorSlot> },
+    /// The device-resident `gpu` backend on this GPU.
+    Device(Gpu),
+}
+
+/// Makes what steps on `kind`; the threaded ones (and `gpu-hybrid`'s node
+/// updates) get `threads` workers (default every core).
+///
+/// # Errors
+/// `InvalidConfig` for 0 or more than [`MAX_THREADS`] threads or when the
+/// threads cannot start; `GpuUnavailable` for the GPU backends without an adapter.
+pub(crate) fn make_engine(kind: Backend, threads: Option<u32>) -> Result<Engine> {
+    let core = |backend: Box<dyn hooke::Backend<f32>>| Engine::Core { backend, errors: None };
+    Ok(match kind {
+        Backend::Serial => core(Box::new(Cpu::serial())),
+        Backend::Threads => core(Box::new(Cpu::threads(resolve_threads(threads)?)?)),
+        Backend::PaperMutex => core(Box::new(PaperMutex::new(resolve_threads(threads)?)?)),
+        Backend::GpuHybrid => {
+            let gpu = shared_gpu()?;
+            let n = resolve_threads(threads)?;
+            let cpu = if n > 1 { Cpu::threads(n)? } else { Cpu::serial() };
+            let hybrid = GpuHybrid::new(&gpu, cpu);
+            let errors = Some(hybrid.errors());
+            Engine::Core { backend: Box::new(hybrid), errors }
+        }
+        Backend::Gpu => Engine::Device(shared_gpu()?),
+    })
 }
 
 /// The thread count to use: the config's, or every core.
@@ -95,19 +109,24 @@ mod tests {
     use super::*;
 
     #[test]
-    fn cpu_backends_are_available_and_gpu_ones_say_why_not() {
-        assert_eq!(available_backends(), vec![Backend::Serial, Backend::Threads, Backend::PaperMutex]);
-        for b in available_backends() {
-            assert!(make_backend(b, Some(2)).is_ok(), "{b:?}");
+    fn cpu_backends_are_always_available_and_gpu_ones_with_an_adapter() {
+        let have = available_backends();
+        assert!(have.starts_with(&[Backend::Serial, Backend::Threads, Backend::PaperMutex]));
+        for b in Backend::ALL {
+            match make_engine(b, Some(2)) {
+                Ok(_) => assert!(have.contains(&b), "{b:?} made but not listed"),
+                Err(HookeError::GpuUnavailable { reason }) => {
+                    assert!(b.is_gpu() && !have.contains(&b) && !reason.is_empty(), "{b:?}: {reason}")
+                }
+                Err(e) => panic!("{b:?}: {e}"),
+            }
         }
-        assert!(matches!(make_backend(Backend::Gpu, None), Err(HookeError::GpuUnavailable { .. })));
-        assert!(matches!(make_backend(Backend::GpuHybrid, None), Err(HookeError::GpuUnavailable { .. })));
     }
 
     #[test]
     fn thread_counts_are_checked() {
         for n in [0, MAX_THREADS + 1, u32::MAX] {
-            assert!(matches!(make_backend(Backend::Threads, Some(n)), Err(HookeError::InvalidConfig { .. })), "{n}");
+            assert!(matches!(make_engine(Backend::Threads, Some(n)), Err(HookeError::InvalidConfig { .. })), "{n}");
         }
     }
 }

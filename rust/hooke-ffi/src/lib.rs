@@ -18,6 +18,7 @@ uniffi::setup_scaffolding!();
 mod backend;
 mod config;
 mod error;
+mod gpu;
 mod logging;
 mod simulation;
 
@@ -25,4 +26,4 @@ pub use backend::{Backend, MAX_THREADS, available_backends};
 pub use config::{DEFAULT_FRAME_TIME, Integrator, MAX_STEPS_PER_FRAME, ModelKind, SceneConfig, Vector3};
 pub use error::{HookeError, Result};
 pub use logging::{LogLevel, init_logging};
-pub use simulation::{MAX_STEPS_PER_CALL, Simulation, StepReport};
+pub use simulation::{GPU_CHECK_EVERY_CALLS, MAX_STEPS_PER_CALL, Simulation, StepReport};

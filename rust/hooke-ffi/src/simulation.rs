@@ -4,13 +4,21 @@ use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
 
 use hooke::TimeStep;
+use hooke_gpu::{ErrorSlot, Gpu, GpuSimulation, SimOptions};
 
-use crate::backend::{Backend, make_backend};
+use crate::backend::{Backend, Engine, make_engine};
 use crate::config::{Geometry, Integrator, MAX_STEPS_PER_FRAME, SceneConfig, Vector3};
 use crate::error::{HookeError, Result, guarded, guarded_or};
+use crate::gpu::gpu_error;
 
 /// The most steps one `step(frames)` call may take.
 pub const MAX_STEPS_PER_CALL: u64 = 10_000_000;
+
+/// On `gpu` with `report_energy` off, the state is read back (and checked
+/// for a blow-up) every this many `step` calls, not every call: the readback
+/// is the one copy a device-resident run makes, so it is kept rare (half a
+/// second of 60 Hz frames; a blow-up is reported that much later at worst).
+pub const GPU_CHECK_EVERY_CALLS: u32 = 30;
 
 /// What one `step(frames)` call did, with the timings the apps show.
 #[derive(Clone, Copy, Debug, PartialEq, uniffi::Record)]
@@ -20,10 +28,12 @@ pub struct StepReport {
     /// The time step, s.
     pub dt: f64,
     /// Spring forces and accelerations, ms per step (mean over this call).
+    /// NaN on `gpu`, whose passes run back to back on the device unsplit.
     pub force_ms: f64,
-    /// Integrator updates, ms per step (mean over this call).
+    /// Integrator updates, ms per step (mean over this call). NaN on `gpu`.
     pub integrate_ms: f64,
-    /// Wall time of the stepping, ms per step (mean over this call).
+    /// Wall time of the stepping, ms per step (mean over this call). On
+    /// `gpu`: recording, submitting and waiting for the device to finish.
     pub total_ms: f64,
     /// Steps per wall-clock second during this call (0 when no step was taken).
     pub steps_per_second: f64,
@@ -68,7 +78,13 @@ impl Simulation {
 
     /// Node positions, little-endian f32 `x, y, z` per node (12 bytes a node).
     pub fn positions_bytes(&self) -> Vec<u8> {
-        guarded_or("positions_bytes", Vec::new(), || self.read().sim.state().pos.to_le_f32_bytes())
+        guarded_or("positions_bytes", Vec::new(), || {
+            let mut inner = self.read();
+            if let Err(e) = inner.pull() {
+                log::warn!("positions_bytes: the GPU state could not be read back ({e}); returning the last one read");
+            }
+            inner.sim.state().pos.to_le_f32_bytes()
+        })
     }
 
     /// Surface triangles, little-endian u32 node indices, three per triangle,
@@ -147,7 +163,7 @@ impl Simulation {
                 *inner = Inner::new(inner.config.clone())?;
                 self.inner.clear_poison();
             } else {
-                inner.reset();
+                inner.reset()?;
             }
             Ok(())
         })
@@ -219,7 +235,10 @@ impl Simulation {
                      values must be finite and the radius > 0"
                 )));
             }
-            let moved = self.lock()?.sim.apply_impulse([x, y, z], radius, [impulse_x, impulse_y, impulse_z]);
+            let mut inner = self.lock()?;
+            inner.pull()?;
+            let moved = inner.sim.apply_impulse([x, y, z], radius, [impulse_x, impulse_y, impulse_z]);
+            inner.push()?;
             Ok(moved as u32)
         })
     }
@@ -240,6 +259,35 @@ impl Simulation {
     fn read(&self) -> MutexGuard<'_, Inner> {
         self.inner.lock().unwrap_or_else(PoisonError::into_inner)
     }
+
+    /// Runs `f` on what a renderer draws: the device simulation's own
+    /// buffers on `gpu`, the core state's positions otherwise, with the scene
+    /// (topology, floor) either way. Holds the lock while `f` runs.
+    ///
+    /// # Errors
+    /// `Internal` after a panic (as [`Simulation::lock`]); what `f` returns.
+    pub(crate) fn with_frame<R>(&self, f: impl FnOnce(Frame<'_>) -> Result<R>) -> Result<R> {
+        let inner = self.lock()?;
+        let scene = inner.sim.scene();
+        match &inner.device {
+            Some(d) => f(Frame { scene, positions: FramePositions::Device(d.sim.position_buffer(), d.sim.gpu()) }),
+            None => f(Frame { scene, positions: FramePositions::Host(&inner.sim.state().pos) }),
+        }
+    }
+}
+
+/// What a renderer draws of a simulation, borrowed under its lock.
+pub(crate) struct Frame<'a> {
+    pub scene: &'a hooke::Scene<f32>,
+    pub positions: FramePositions<'a>,
+}
+
+/// Where the positions to draw are.
+pub(crate) enum FramePositions<'a> {
+    /// In a `gpu` simulation's buffer on this GPU (drawn without a copy).
+    Device(hooke_gpu::PositionBuffer<'a>, &'a Gpu),
+    /// In host memory (uploaded once per frame).
+    Host(&'a hooke::Vec3s<f32>),
 }
 
 /// What the lock protects.
@@ -252,7 +300,47 @@ struct Inner {
     frame_time: f64,
     /// The simulated time the frames stepped so far ask for, s.
     target_time: f64,
+    /// The scene, integrator and step, and the state (on `gpu`: as last read
+    /// back from the device; [`Inner::pull`] brings it up to date).
     sim: hooke::Simulation<f32>,
+    /// On `gpu`: the device-resident simulation that steps instead of `sim`.
+    device: Option<DeviceSim>,
+    /// On `gpu-hybrid`: where a failed evaluation leaves its cause.
+    hybrid_errors: Option<ErrorSlot>,
+}
+
+/// A `gpu` simulation and how far `Inner::sim`'s copy of its state is behind.
+struct DeviceSim {
+    sim: GpuSimulation,
+    /// Steps ran on the device since the last readback.
+    stale: bool,
+    /// `step` calls since the last readback.
+    calls_since_check: u32,
+}
+
+/// A device simulation of `sim`'s scene, integrator and step, from its state.
+///
+/// # Errors
+/// `InvalidConfig` for implicit Euler (no device program); device errors.
+fn device_sim(gpu: &Gpu, sim: &hooke::Simulation<f32>) -> Result<DeviceSim> {
+    let options = SimOptions { dt: Some(sim.dt()), ..SimOptions::default() };
+    let mut device = GpuSimulation::new(gpu, sim.scene(), sim.integrator(), options).map_err(gpu_error)?;
+    device.set_state(sim.state()).map_err(gpu_error)?;
+    Ok(DeviceSim { sim: device, stale: false, calls_since_check: 0 })
+}
+
+/// Refuses an integrator that cannot run on a backend (implicit Euler has no device program on `gpu`).
+///
+/// # Errors
+/// `InvalidConfig` naming the pair.
+fn check_pair(integrator: Integrator, backend: Backend) -> Result<()> {
+    if integrator == Integrator::Implicit && backend == Backend::Gpu {
+        return Err(HookeError::invalid(
+            "the implicit integrator does not run on the gpu backend (use gpu-hybrid or a CPU backend, \
+             or another integrator)",
+        ));
+    }
+    Ok(())
 }
 
 fn time_step(dt: Option<f64>) -> TimeStep {
@@ -263,14 +351,24 @@ impl Inner {
     fn new(mut config: SceneConfig) -> Result<Self> {
         let frame_time = config.frame_time()?;
         // The backend first: refusing a GPU backend should not cost a scene build.
-        let backend = make_backend(config.backend, config.threads)?;
+        let engine = make_engine(config.backend, config.threads)?;
+        check_pair(config.integrator, config.backend)?;
         let mut geometry = Geometry::new(&config)?;
         let scene = geometry.build(&config)?;
         config.resolution = config.resolution_or_default().to_string();
+        let (backend, hybrid_errors, gpu) = match engine {
+            Engine::Core { backend, errors } => (backend, errors, None),
+            // The core simulation only holds the state there; its backend never steps.
+            Engine::Device(gpu) => (Box::new(hooke::Cpu::serial()) as Box<dyn hooke::Backend<f32>>, None, Some(gpu)),
+        };
         let sim = hooke::Simulation::with_time_step(scene, config.integrator.into(), backend, time_step(config.dt))?;
         let base_stiffness = config.stiffness.unwrap_or_else(|| geometry.default_stiffness());
-        let inner = Self { config, geometry, base_stiffness, frame_time, target_time: 0.0, sim };
+        let mut inner =
+            Self { config, geometry, base_stiffness, frame_time, target_time: 0.0, sim, device: None, hybrid_errors };
         inner.check_dt()?;
+        if let Some(gpu) = gpu {
+            inner.device = Some(device_sim(&gpu, &inner.sim)?);
+        }
         log::info!(
             "simulation: {:?} {}, {} nodes, {} springs, {} on {}, dt {:.3e} s",
             inner.config.model,
@@ -278,7 +376,7 @@ impl Inner {
             inner.sim.state().node_count(),
             inner.sim.model().spring_count(),
             inner.sim.integrator().name(),
-            inner.sim.backend().name(),
+            inner.config.backend.name(),
             inner.sim.dt()
         );
         Ok(inner)
@@ -300,12 +398,17 @@ impl Inner {
         }
     }
 
+    /// Simulated time of the latest state (on `gpu`, the device's), s.
+    fn time(&self) -> f64 {
+        self.device.as_ref().map_or_else(|| self.sim.state().time, |d| d.sim.time())
+    }
+
     fn step(&mut self, frames: u32) -> Result<StepReport> {
         let dt = self.sim.dt();
         let target = self.target_time + f64::from(frames) * self.frame_time;
         // step(0) only reports; otherwise step to the target, which may be up
         // to half a step behind or ahead (dt need not divide the frame time).
-        let steps = if frames == 0 { 0.0 } else { ((target - self.sim.state().time) / dt).round().max(0.0) };
+        let steps = if frames == 0 { 0.0 } else { ((target - self.time()) / dt).round().max(0.0) };
         if !steps.is_finite() || steps > MAX_STEPS_PER_CALL as f64 {
             return Err(HookeError::invalid(format!(
                 "step({frames}) would take {steps:.3e} steps of {dt:.3e} s (at most {MAX_STEPS_PER_CALL} a call)"
@@ -313,38 +416,106 @@ impl Inner {
         }
         let steps = steps as u64;
         self.target_time = target;
-        self.sim.take_times();
-        let start = Instant::now();
-        let run = if steps > 0 { self.sim.run(steps) } else { Ok(()) };
-        let wall = start.elapsed();
-        let times = self.sim.take_times();
-        if let Err(e) = run {
-            log::warn!("{e}");
-            return Err(e.into());
-        }
+        let (wall, force, integrate) = match &mut self.device {
+            Some(d) => {
+                let start = Instant::now();
+                if steps > 0 {
+                    d.sim.run(steps).map_err(gpu_error)?;
+                    d.stale = true;
+                }
+                // Waiting is part of the step: the report times work done, not work queued.
+                d.sim.wait().map_err(gpu_error)?;
+                let wall = start.elapsed();
+                d.calls_since_check += 1;
+                let check = self.config.report_energy || d.calls_since_check >= GPU_CHECK_EVERY_CALLS;
+                if check {
+                    self.pull()?;
+                    self.sim.check()?;
+                }
+                (wall, None, None)
+            }
+            None => {
+                self.sim.take_times();
+                let start = Instant::now();
+                let run = if steps > 0 { self.sim.run(steps) } else { Ok(()) };
+                let wall = start.elapsed();
+                let times = self.sim.take_times();
+                if let Some(e) = self.hybrid_errors.as_ref().and_then(ErrorSlot::take) {
+                    log::warn!("gpu-hybrid: {e}");
+                    return Err(gpu_error(e));
+                }
+                if let Err(e) = run {
+                    log::warn!("{e}");
+                    return Err(e.into());
+                }
+                (wall, Some(times.force), Some(times.integrate))
+            }
+        };
         let per_step = |d: Duration| if steps > 0 { d.as_secs_f64() * 1e3 / steps as f64 } else { 0.0 };
+        let split = |d: Option<Duration>| d.map_or(f64::NAN, per_step);
         let seconds = wall.as_secs_f64();
         Ok(StepReport {
             steps: steps as u32,
             dt,
-            force_ms: per_step(times.force),
-            integrate_ms: per_step(times.integrate),
+            force_ms: split(force),
+            integrate_ms: split(integrate),
             total_ms: per_step(wall),
             steps_per_second: if steps > 0 && seconds > 0.0 { steps as f64 / seconds } else { 0.0 },
-            sim_time: self.sim.state().time,
+            sim_time: self.time(),
             energy: if self.config.report_energy { self.sim.energy() } else { f64::NAN },
         })
     }
 
-    fn reset(&mut self) {
+    /// On `gpu`: brings `sim`'s state up to the device's (one readback).
+    ///
+    /// # Errors
+    /// `GpuUnavailable` when the readback fails.
+    fn pull(&mut self) -> Result<()> {
+        let Some(d) = self.device.as_mut().filter(|d| d.stale) else { return Ok(()) };
+        let state = d.sim.state().map_err(gpu_error)?;
+        if !self.sim.set_state(state) {
+            return Err(HookeError::Internal { reason: "the device state has another node count".into() });
+        }
+        d.stale = false;
+        d.calls_since_check = 0;
+        Ok(())
+    }
+
+    /// On `gpu`: hands `sim`'s state (reset, poked) to the device.
+    ///
+    /// # Errors
+    /// Device errors.
+    fn push(&mut self) -> Result<()> {
+        let Some(d) = self.device.as_mut() else { return Ok(()) };
+        d.sim.set_state(self.sim.state()).map_err(gpu_error)?;
+        d.stale = false;
+        Ok(())
+    }
+
+    /// On `gpu`: a new device simulation after the scene, integrator or step changed.
+    ///
+    /// # Errors
+    /// As [`device_sim`].
+    fn rebuild_device(&mut self) -> Result<()> {
+        if let Some(d) = &self.device {
+            let gpu = d.sim.gpu().clone();
+            self.device = Some(device_sim(&gpu, &self.sim)?);
+        }
+        Ok(())
+    }
+
+    fn reset(&mut self) -> Result<()> {
         self.sim.reset();
         self.target_time = 0.0;
+        self.push()
     }
 
     fn set_integrator(&mut self, integrator: Integrator) -> Result<()> {
+        check_pair(integrator, self.config.backend)?;
+        self.pull()?;
         let old = self.sim.integrator();
         self.sim.set_integrator(integrator.into());
-        if let Err(e) = self.check_dt() {
+        if let Err(e) = self.check_dt().and_then(|()| self.rebuild_device()) {
             self.sim.set_integrator(old);
             return Err(e);
         }
@@ -353,15 +524,31 @@ impl Inner {
     }
 
     fn set_backend(&mut self, backend: Backend) -> Result<()> {
-        self.sim.set_backend(make_backend(backend, self.config.threads)?);
+        check_pair(self.config.integrator, backend)?;
+        let engine = make_engine(backend, self.config.threads)?;
+        // The latest state, wherever it is, becomes the new engine's.
+        self.pull()?;
+        match engine {
+            Engine::Core { backend: b, errors } => {
+                self.sim.set_backend(b);
+                self.device = None;
+                self.hybrid_errors = errors;
+            }
+            Engine::Device(gpu) => {
+                self.device = Some(device_sim(&gpu, &self.sim)?);
+                self.sim.set_backend(Box::new(hooke::Cpu::serial()));
+                self.hybrid_errors = None;
+            }
+        }
         self.config.backend = backend;
         Ok(())
     }
 
     fn set_dt(&mut self, dt: Option<f64>) -> Result<()> {
+        self.pull()?;
         let old = self.sim.time_step();
         self.sim.set_time_step(time_step(dt))?;
-        if let Err(e) = self.check_dt() {
+        if let Err(e) = self.check_dt().and_then(|()| self.rebuild_device()) {
             // The old step was valid, so restoring it cannot fail.
             let _ = self.sim.set_time_step(old);
             return Err(e);
@@ -375,11 +562,13 @@ impl Inner {
         let mut config = self.config.clone();
         change(&mut config);
         let scene = self.geometry.build(&config)?;
+        self.pull()?;
         self.sim.set_scene(scene)?;
-        if let Err(e) = self.check_dt() {
+        if let Err(e) = self.check_dt().and_then(|()| self.rebuild_device()) {
             // Back to the old parameters (they built before, so they build again).
             let old = self.geometry.build(&self.config)?;
             self.sim.set_scene(old)?;
+            self.rebuild_device()?;
             return Err(e);
         }
         self.config = config;

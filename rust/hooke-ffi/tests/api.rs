@@ -183,15 +183,18 @@ fn hostile_configs_are_typed_errors() {
             Ok(_) => panic!("{c:?}: accepted"),
         }
     }
+    // Without an adapter the GPU backends are a typed refusal (tests/gpu.rs runs them with one).
+    let gpu_listed = available_backends().contains(&Backend::Gpu);
     for b in [Backend::Gpu, Backend::GpuHybrid] {
         let r = Simulation::new(SceneConfig { backend: b, ..cloth() });
-        assert!(matches!(r, Err(HookeError::GpuUnavailable { .. })), "{b:?}");
+        assert_eq!(r.is_ok(), gpu_listed, "{b:?}");
+        assert!(gpu_listed || matches!(r, Err(HookeError::GpuUnavailable { .. })), "{b:?}");
     }
     let sim = Simulation::new(cloth()).unwrap();
     for dt in [Some(-1.0), Some(f64::NAN), Some(1e-12)] {
         assert!(matches!(sim.set_dt(dt), Err(HookeError::InvalidConfig { .. })), "{dt:?}");
     }
-    assert!(matches!(sim.set_backend(Backend::Gpu), Err(HookeError::GpuUnavailable { .. })));
+    assert!(gpu_listed || matches!(sim.set_backend(Backend::Gpu), Err(HookeError::GpuUnavailable { .. })));
     assert!(matches!(sim.step(u32::MAX), Err(HookeError::InvalidConfig { .. })));
     sim.step(1).unwrap();
 }

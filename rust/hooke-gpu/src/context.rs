@@ -50,6 +50,9 @@ pub struct Gpu {
 }
 
 struct Inner {
+    /// The instance the adapter came from: a window surface must be created
+    /// from it to be presentable with this device.
+    instance: wgpu::Instance,
     device: wgpu::Device,
     queue: wgpu::Queue,
     summary: AdapterSummary,
@@ -120,10 +123,10 @@ impl Gpu {
                 "no adapter with compute shaders on backends {backends:?} (install a Vulkan driver, e.g. mesa-vulkan-drivers for lavapipe)"
             ))
         })?;
-        Self::open(adapter, options)
+        Self::open(instance, adapter, options)
     }
 
-    fn open(adapter: wgpu::Adapter, options: &GpuOptions) -> Result<Self> {
+    fn open(instance: wgpu::Instance, adapter: wgpu::Adapter, options: &GpuOptions) -> Result<Self> {
         let info = adapter.get_info();
         let summary = AdapterSummary {
             name: info.name.clone(),
@@ -176,7 +179,7 @@ impl Gpu {
         let device_max = limits.max_compute_workgroups_per_dimension.clamp(1, 65_535);
         let max_groups = options.max_workgroups_per_dim.map_or(device_max, |m| m.clamp(1, device_max));
         log::info!("GPU: {} ({}, {})", summary.name, summary.backend, summary.device_type);
-        Ok(Self { inner: Arc::new(Inner { device, queue, summary, kernels, max_groups, errors }) })
+        Ok(Self { inner: Arc::new(Inner { instance, device, queue, summary, kernels, max_groups, errors }) })
     }
 
     /// The adapter in use.
@@ -192,6 +195,11 @@ impl Gpu {
     /// The wgpu device (for a renderer that draws from the simulation's buffers).
     pub fn device(&self) -> &wgpu::Device {
         &self.inner.device
+    }
+
+    /// The wgpu instance the device belongs to (window surfaces are created from it).
+    pub fn instance(&self) -> &wgpu::Instance {
+        &self.inner.instance
     }
 
     pub fn queue(&self) -> &wgpu::Queue {

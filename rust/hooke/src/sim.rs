@@ -402,4 +402,16 @@ impl<T: Real> Simulation<T> {
         self.rebase_runaway_check();
         touched.len()
     }
+
+    /// Replaces the current state with one stepped elsewhere (a device-resident
+    /// GPU simulation handing its state back), keeping the scene, the step and
+    /// the runaway check's baseline (the state continues the same run).
+    /// Returns false, changing nothing, when the node count differs.
+    pub fn set_state(&mut self, state: State<T>) -> bool {
+        if state.node_count() != self.states[self.cur].node_count() || state.vel.len() != state.node_count() {
+            return false;
+        }
+        self.states[self.cur] = State { accel_valid: false, ..state };
+        true
+    }
 }

@@ -1,0 +1,128 @@
+//! The GPU backends through the exported API: every integrator on `gpu` and
+//! `gpu-hybrid`, hot-swaps between CPU and GPU that keep the state, the
+//! implicit/gpu pair refused by name. Skips with a message where no adapter
+//! exists, except under `CI=true`, where a missing adapter fails.
+
+use hooke_ffi::{Backend, HookeError, Integrator, ModelKind, SceneConfig, Simulation, available_backends};
+
+fn config(model: ModelKind, resolution: &str, integrator: Integrator, backend: Backend) -> SceneConfig {
+    SceneConfig {
+        model,
+        resolution: resolution.into(),
+        integrator,
+        backend,
+        threads: Some(2),
+        stiffness: None,
+        damping: None,
+        density: None,
+        drag: None,
+        gravity: None,
+        dt: None,
+        frame_time: None,
+        report_energy: true,
+    }
+}
+
+fn floats(bytes: &[u8]) -> Vec<f32> {
+    bytes.chunks_exact(4).map(|b| f32::from_le_bytes(b.try_into().unwrap())).collect()
+}
+
+/// Whether the GPU backends are listed; under `CI=true` they must be.
+fn have_gpu() -> bool {
+    let have = available_backends().contains(&Backend::Gpu);
+    if !have {
+        let why = Simulation::new(config(ModelKind::Cloth, "4x4", Integrator::Euler, Backend::Gpu)).err();
+        if std::env::var("CI").is_ok_and(|v| v == "true") {
+            panic!("CI=true and no GPU adapter: {why:?}");
+        }
+        eprintln!("skipping GPU FFI test: {why:?}");
+    }
+    have
+}
+
+#[test]
+fn every_integrator_runs_on_both_gpu_backends_and_matches_serial() {
+    if !have_gpu() {
+        return;
+    }
+    for integrator in
+        [Integrator::Euler, Integrator::Midpoint, Integrator::Rk4, Integrator::Verlet, Integrator::Implicit]
+    {
+        let serial = Simulation::new(config(ModelKind::Cloth, "16x16", integrator, Backend::Serial)).unwrap();
+        serial.step(5).unwrap();
+        let want = floats(&serial.positions_bytes());
+        for backend in [Backend::Gpu, Backend::GpuHybrid] {
+            let made = Simulation::new(config(ModelKind::Cloth, "16x16", integrator, backend));
+            if integrator == Integrator::Implicit && backend == Backend::Gpu {
+                match made {
+                    Err(HookeError::InvalidConfig { reason }) => {
+                        assert!(reason.contains("implicit") && reason.contains("gpu"), "{reason}")
+                    }
+                    other => panic!("implicit on gpu: {:?}", other.map(|_| ())),
+                }
+                continue;
+            }
+            let sim = made.unwrap_or_else(|e| panic!("{integrator:?} {backend:?}: {e}"));
+            let r = sim.step(5).unwrap();
+            assert!(r.steps > 0 && r.total_ms > 0.0 && r.energy.is_finite(), "{backend:?}: {r:?}");
+            if backend == Backend::Gpu {
+                assert!(r.force_ms.is_nan() && r.integrate_ms.is_nan(), "the device does not split: {r:?}");
+            }
+            let got = floats(&sim.positions_bytes());
+            let worst = got.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+            assert!(worst < 1e-4, "{integrator:?} {backend:?}: off by {worst} m");
+        }
+    }
+}
+
+#[test]
+fn hot_swaps_between_cpu_and_gpu_keep_the_state() {
+    if !have_gpu() {
+        return;
+    }
+    let sim = Simulation::new(config(ModelKind::Box, "small", Integrator::Verlet, Backend::Serial)).unwrap();
+    sim.step(3).unwrap();
+    for backend in [Backend::Gpu, Backend::Threads, Backend::GpuHybrid, Backend::Gpu, Backend::Serial] {
+        let before = sim.positions_bytes();
+        let time = sim.step(0).unwrap().sim_time;
+        sim.set_backend(backend).unwrap();
+        assert_eq!(before, sim.positions_bytes(), "{backend:?}");
+        assert_eq!(time, sim.step(0).unwrap().sim_time, "{backend:?}");
+        let r = sim.step(2).unwrap();
+        assert!(r.sim_time > time && floats(&sim.positions_bytes()).iter().all(|p| p.is_finite()), "{backend:?}");
+    }
+    // On gpu: implicit is refused and nothing changes; changes and pokes still apply.
+    sim.set_backend(Backend::Gpu).unwrap();
+    assert!(matches!(sim.set_integrator(Integrator::Implicit), Err(HookeError::InvalidConfig { .. })));
+    assert_eq!(sim.config().integrator, Integrator::Verlet);
+    sim.set_integrator(Integrator::Rk4).unwrap();
+    sim.set_dt(Some(1e-4)).unwrap();
+    sim.set_drag(0.1).unwrap();
+    let before = sim.positions_bytes();
+    assert!(sim.poke(0.0, 0.5, 0.0, 10.0, 0.0, 1e-3, 0.0).unwrap() > 0);
+    assert_eq!(before, sim.positions_bytes(), "a poke changes velocities only");
+    sim.step(1).unwrap();
+    sim.reset().unwrap();
+    assert_eq!(sim.step(0).unwrap().sim_time, 0.0);
+    let fresh = Simulation::new(config(ModelKind::Box, "small", Integrator::Rk4, Backend::Serial)).unwrap();
+    assert_eq!(fresh.positions_bytes(), sim.positions_bytes());
+    sim.set_backend(Backend::Serial).unwrap();
+    assert!(matches!(sim.set_integrator(Integrator::Implicit), Ok(())));
+    assert!(matches!(sim.set_backend(Backend::Gpu), Err(HookeError::InvalidConfig { .. })));
+    assert_eq!(sim.config().backend, Backend::Serial);
+}
+
+#[test]
+fn a_blow_up_on_gpu_is_unstable_with_a_suggestion() {
+    if !have_gpu() {
+        return;
+    }
+    let mut c = config(ModelKind::Cloth, "30x30", Integrator::Euler, Backend::Gpu);
+    c.dt = Some(0.01);
+    let sim = Simulation::new(c).unwrap();
+    let err = (0..100).find_map(|_| sim.step(1).err());
+    match err {
+        Some(HookeError::Unstable { step, suggested_dt, .. }) => assert!(step > 0 && suggested_dt < 0.01),
+        other => panic!("expected Unstable, got {other:?}"),
+    }
+}
