@@ -1,0 +1,91 @@
+// Numbers as the overlay and the tables print them, and a text table rendered as markdown
+// (to share) or as aligned plain text (monospaced).
+import Foundation
+
+public enum Format {
+    /// ms with the CLI's precision (`hooke paper`): 0 decimals from 100 ms, 2 from 1 ms,
+    /// 4 below; "–" for none.
+    public static func ms(_ value: Double?) -> String {
+        guard let m = value, m.isFinite else { return "–" }
+        if m >= 100 { return String(format: "%.0f", m) }
+        if m >= 1 { return String(format: "%.2f", m) }
+        return String(format: "%.4f", m)
+    }
+
+    /// Seconds: 3 decimals from 0.1 s, else 3 significant digits in exponent form ("1.50e-04 s").
+    public static func seconds(_ value: Double) -> String {
+        guard value.isFinite else { return "\(value) s" }
+        if abs(value) >= 0.1 || value == 0 { return String(format: "%.3f s", value) }
+        return String(format: "%.2e s", value)
+    }
+
+    /// A count per second, no decimals, thin groups of three ("12 345"); "–" for none.
+    public static func rate(_ value: Double?) -> String {
+        guard let v = value, v.isFinite else { return "–" }
+        return grouped(Int(v.rounded()))
+    }
+
+    /// Frames per second, one decimal; "–" for none.
+    public static func fps(_ value: Double?) -> String {
+        guard let v = value, v.isFinite else { return "–" }
+        return String(format: "%.1f", v)
+    }
+
+    /// How many times faster ours is than the paper's: "12×" from 10, "1.5×" below; "–" for none.
+    public static func speedup(_ value: Double?) -> String {
+        guard let v = value, v.isFinite, v > 0 else { return "–" }
+        return v >= 10 ? String(format: "%.0f×", v) : String(format: "%.1f×", v)
+    }
+
+    /// An integer with groups of three digits separated by spaces ("2 094 002").
+    public static func grouped(_ n: Int) -> String {
+        let digits = String(n.magnitude)
+        var out = ""
+        for (i, c) in digits.enumerated() {
+            if i > 0 && (digits.count - i) % 3 == 0 { out.append(" ") }
+            out.append(c)
+        }
+        return n < 0 ? "-" + out : out
+    }
+}
+
+/// A table of strings with a header row; numbers right-aligned.
+public struct TextTable: Equatable, Sendable {
+    public enum Alignment: Equatable, Sendable { case left, right }
+
+    public var header: [String]
+    public var alignments: [Alignment]
+    public var rows: [[String]]
+
+    public init(header: [String], alignments: [Alignment], rows: [[String]]) {
+        precondition(header.count == alignments.count && rows.allSatisfy { $0.count == header.count },
+                     "every row has one cell per column")
+        self.header = header
+        self.alignments = alignments
+        self.rows = rows
+    }
+
+    /// GitHub markdown: `|---|` rules, `---:` for right-aligned columns; pipes in cells escaped.
+    public var markdown: String {
+        func line(_ cells: [String]) -> String {
+            "| " + cells.map { $0.replacingOccurrences(of: "|", with: "\\|") }.joined(separator: " | ") + " |"
+        }
+        let rule = "|" + alignments.map { $0 == .right ? "---:|" : "---|" }.joined()
+        return ([line(header), rule] + rows.map(line)).joined(separator: "\n") + "\n"
+    }
+
+    /// Columns padded to their widest cell and separated by two spaces, a dashed rule under
+    /// the header; no trailing spaces.
+    public var plainText: String {
+        let widths = header.indices.map { c in ([header] + rows).map { $0[c].count }.max() ?? 0 }
+        func line(_ cells: [String]) -> String {
+            let padded = cells.enumerated().map { c, s -> String in
+                let pad = String(repeating: " ", count: widths[c] - s.count)
+                return alignments[c] == .right ? pad + s : s + pad
+            }
+            return padded.joined(separator: "  ").replacingOccurrences(of: "\\s+$", with: "", options: .regularExpression)
+        }
+        let rule = widths.map { String(repeating: "-", count: $0) }.joined(separator: "  ")
+        return ([line(header), rule] + rows.map(line)).joined(separator: "\n") + "\n"
+    }
+}

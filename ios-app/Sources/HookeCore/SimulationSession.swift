@@ -1,0 +1,258 @@
+// The simulation screen's logic: owns the `Simulation`, applies the user's actions, steps
+// one display frame per tick and keeps the timing statistics. Thread-safe (one lock), so the
+// app steps it on its own thread while the main actor sends actions and reads snapshots.
+import Foundation
+import Hooke
+
+/// What the screen draws from: the state, the statistics and the plot data, copied.
+public struct SessionSnapshot: Equatable, Sendable {
+    public var state: ScreenState
+    public var statistics: TimingStatistics
+    /// The last frame's report (nil before the first step or after a reset).
+    public var lastReport: StepReport?
+}
+
+public final class SimulationSession: @unchecked Sendable {
+    private let lock = NSLock()
+    // Everything below is guarded by `lock`.
+    private var simulation: Simulation?
+    private var state: ScreenState
+    private var statistics: TimingStatistics
+    private var lastReport: StepReport?
+    /// The dt the user applied (nil: auto); kept across integrator and backend swaps.
+    private var userDt: Double?
+
+    /// A session on `selection` (built at once; a failure shows as the `failed` phase).
+    /// `backends` defaults to asking the library; a selection naming an unavailable backend
+    /// falls back to `threads` (or `serial`) with a notice.
+    public init(selection: Selection = .standard, backends: [BackendOption] = BackendOption.probe(),
+                statisticsWindow: Int = 120) {
+        var s = selection
+        var notice: String?
+        if let o = backends.first(where: { $0.backend == s.backend }), let why = o.unavailableReason {
+            let fallback = backends.first { $0.backend == .threads && $0.isAvailable } != nil ? Backend.threads : .serial
+            notice = "\(s.backend.name) is unavailable (\(why)); using \(fallback.name)"
+            s.backend = fallback
+        }
+        state = ScreenState(selection: s, backends: backends)
+        statistics = TimingStatistics(window: statisticsWindow)
+        rebuild()
+        state.notice = notice ?? state.notice
+    }
+
+    public var snapshot: SessionSnapshot { locked { snapshotUnlocked() } }
+
+    /// Runs `body` with the simulation (for the renderer, picking and poking), if there is one.
+    public func withSimulation<T>(_ body: (Simulation) throws -> T) rethrows -> T? {
+        try locked { try simulation.map(body) }
+    }
+
+    // MARK: actions (each returns the new snapshot)
+
+    /// Changes the selection: a new model or resolution builds a new simulation (a running
+    /// screen keeps running), a new integrator or backend is hot-swapped keeping the state.
+    /// An unavailable backend is refused with its reason as the notice.
+    @discardableResult
+    public func select(_ wanted: Selection) -> SessionSnapshot {
+        locked {
+            state.notice = nil
+            if let o = state.option(wanted.backend), let why = o.unavailableReason {
+                state.notice = "\(wanted.backend.name) is unavailable: \(why)"
+                return snapshotUnlocked()
+            }
+            let old = state.selection
+            if wanted.model != old.model || wanted.resolution != old.resolution || simulation == nil {
+                let wasRunning = state.phase == .running
+                state.selection = wanted
+                rebuild()
+                if wasRunning && simulation != nil { state.phase = .running }
+                return snapshotUnlocked()
+            }
+            guard let sim = simulation else { return snapshotUnlocked() }
+            if wanted.integrator != old.integrator {
+                do {
+                    try sim.setIntegrator(integrator: wanted.integrator)
+                    state.selection.integrator = wanted.integrator
+                    statistics.clear()
+                } catch {
+                    state.notice = describe(error)
+                }
+            }
+            if wanted.backend != old.backend {
+                do {
+                    try sim.setBackend(backend: wanted.backend)
+                    state.selection.backend = wanted.backend
+                    statistics.clear()
+                } catch {
+                    state.notice = describe(error)
+                }
+            }
+            refreshDt()
+            return snapshotUnlocked()
+        }
+    }
+
+    @discardableResult
+    public func start() -> SessionSnapshot {
+        locked {
+            if state.canStart && simulation != nil {
+                state.phase = .running
+                state.pausedByBackground = false
+            }
+            return snapshotUnlocked()
+        }
+    }
+
+    @discardableResult
+    public func pause() -> SessionSnapshot {
+        locked {
+            if state.phase == .running { state.phase = .paused }
+            state.pausedByBackground = false
+            return snapshotUnlocked()
+        }
+    }
+
+    /// Back to the initial state, at rest; after a failure this clears it (rebuilding when
+    /// there was no simulation or the library asks for it).
+    @discardableResult
+    public func reset() -> SessionSnapshot {
+        locked {
+            resetUnlocked()
+            return snapshotUnlocked()
+        }
+    }
+
+    /// After a blow-up: sets the suggested dt, resets and runs again. Does nothing in any
+    /// other phase.
+    @discardableResult
+    public func applySuggestedDt() -> SessionSnapshot {
+        locked {
+            guard let dt = state.suggestedDt, let sim = simulation else { return snapshotUnlocked() }
+            do {
+                try sim.setDt(dt: dt)
+                userDt = dt
+                try sim.reset()
+                statistics.clear()
+                lastReport = nil
+                state.phase = .running
+                refreshDt()
+            } catch {
+                state.phase = .failed(ScreenError(error))
+            }
+            return snapshotUnlocked()
+        }
+    }
+
+    /// Sets the time step, s (nil: back to the automatic one), keeping the state and the
+    /// phase; a refused step is a notice and changes nothing.
+    @discardableResult
+    public func setDt(_ dt: Double?) -> SessionSnapshot {
+        locked {
+            state.notice = nil
+            if let sim = simulation {
+                do {
+                    try sim.setDt(dt: dt)
+                    userDt = dt
+                } catch {
+                    state.notice = describe(error)
+                }
+                refreshDt()
+            }
+            return snapshotUnlocked()
+        }
+    }
+
+    /// The app left the screen (background, inactive): a running simulation pauses.
+    @discardableResult
+    public func enterBackground() -> SessionSnapshot {
+        locked {
+            if state.phase == .running {
+                state.phase = .paused
+                state.pausedByBackground = true
+            }
+            return snapshotUnlocked()
+        }
+    }
+
+    /// The app is visible again: resumes what going to the background paused.
+    @discardableResult
+    public func enterForeground() -> SessionSnapshot {
+        locked {
+            if state.pausedByBackground && state.phase == .paused { state.phase = .running }
+            state.pausedByBackground = false
+            return snapshotUnlocked()
+        }
+    }
+
+    /// One display frame at `time` (s, monotonic): when running, steps `frames` frames and
+    /// records the timings (`renderMs`: the last frame's renderer submit time, if it drew);
+    /// a blow-up or other error moves to `failed`. Not running: nothing.
+    @discardableResult
+    public func tick(frames: UInt32 = 1, at time: TimeInterval, renderMs: Double? = nil) -> SessionSnapshot {
+        locked {
+            guard state.phase == .running, let sim = simulation else { return snapshotUnlocked() }
+            do {
+                let report = try sim.step(frames: frames)
+                lastReport = report
+                statistics.record(TimingSample(report, renderMs: renderMs), at: time)
+            } catch {
+                state.phase = .failed(ScreenError(error))
+            }
+            return snapshotUnlocked()
+        }
+    }
+
+    // MARK: internals (lock held)
+
+    private func locked<T>(_ body: () throws -> T) rethrows -> T {
+        lock.lock()
+        defer { lock.unlock() }
+        return try body()
+    }
+
+    private func snapshotUnlocked() -> SessionSnapshot {
+        SessionSnapshot(state: state, statistics: statistics, lastReport: lastReport)
+    }
+
+    /// Builds the simulation for the selection (with the user's dt, if one was applied to
+    /// the same model); a failure leaves none and the `failed` phase.
+    private func rebuild() {
+        simulation = nil
+        statistics.clear()
+        lastReport = nil
+        userDt = nil
+        do {
+            let sim = try Simulation(config: state.selection.config())
+            sim.setReportEnergy(on: false)
+            simulation = sim
+            state.phase = .idle
+            state.nodes = sim.nodeCount()
+            state.springs = sim.springCount()
+        } catch {
+            state.phase = .failed(ScreenError(error))
+            state.nodes = 0
+            state.springs = 0
+        }
+        refreshDt()
+    }
+
+    private func resetUnlocked() {
+        state.notice = nil
+        state.pausedByBackground = false
+        guard let sim = simulation else { return rebuild() }
+        do {
+            try sim.reset()
+            statistics.clear()
+            lastReport = nil
+            state.phase = .idle
+        } catch {
+            rebuild()
+        }
+        refreshDt()
+    }
+
+    private func refreshDt() {
+        state.dt = simulation?.dt()
+        state.dtIsAuto = userDt == nil
+    }
+}

@@ -1,0 +1,66 @@
+// Names, pickers' choices and launch arguments.
+import Foundation
+import Hooke
+@testable import HookeCore
+import XCTest
+
+final class ChoicesTests: XCTestCase {
+    static let allTests = [
+        ("testNamesRoundTrip", testNamesRoundTrip),
+        ("testLaunchArgumentsChooseTheSelection", testLaunchArgumentsChooseTheSelection),
+        ("testModelChangeKeepsOnlyOfferedResolutions", testModelChangeKeepsOnlyOfferedResolutions),
+        ("testEveryOfferedResolutionBuilds", testEveryOfferedResolutionBuilds),
+    ]
+
+    func testNamesRoundTrip() {
+        XCTAssertEqual(Backend.all.map(\.name), ["serial", "threads", "paper-mutex", "gpu", "gpu-hybrid"])
+        XCTAssertEqual(Integrator.all.map(\.name), ["euler", "midpoint", "rk4", "verlet", "implicit"])
+        XCTAssertEqual(ModelKind.all.map(\.name), ["cloth", "box", "sphere", "torus", "drop"])
+        for b in Backend.all { XCTAssertEqual(Backend(name: b.name), b) }
+        for i in Integrator.all { XCTAssertEqual(Integrator(name: i.name), i) }
+        for m in ModelKind.all { XCTAssertEqual(ModelKind(name: m.name), m) }
+        XCTAssertNil(Backend(name: "cuda"))
+        XCTAssertEqual(Integrator.all.map(\.paperName), ["semi_euler", "midpoint", "rk4", nil, nil])
+        XCTAssertEqual(ModelKind.drop.resolutions, ["3858", "4737", "7282", "10223", "20587", "38233"])
+    }
+
+    func testLaunchArgumentsChooseTheSelection() throws {
+        let s = try Selection(arguments: ["/path/Hooke", "-hooke.model", "cloth", "-hooke.resolution", "70x70",
+                                          "-hooke.backend", "threads", "-hooke.integrator", "rk4", "-Other", "x"])
+        XCTAssertEqual(s, Selection(model: .cloth, resolution: "70x70", integrator: .rk4, backend: .threads))
+        XCTAssertEqual(try Selection(arguments: []), .standard)
+        XCTAssertEqual(Selection.standard.description, "cloth 50x50, euler, threads")
+        // A new model without a resolution takes the model's default.
+        XCTAssertEqual(try Selection(arguments: ["-hooke.model", "torus"]).resolution, "small")
+        XCTAssertThrowsError(try Selection(arguments: ["-hooke.backend", "cuda"])) {
+            XCTAssertEqual($0 as? SelectionError, .unknown("-hooke.backend", "cuda"))
+        }
+        XCTAssertThrowsError(try Selection(arguments: ["-hooke.model"])) {
+            XCTAssertEqual($0 as? SelectionError, .missingValue("-hooke.model"))
+        }
+        let c = s.config()
+        XCTAssertEqual([c.resolution], ["70x70"])
+        XCTAssertEqual(c.backend, .threads)
+        XCTAssertNil(c.dt)
+        XCTAssertEqual(s.config(dt: 1e-4).dt, 1e-4)
+    }
+
+    func testModelChangeKeepsOnlyOfferedResolutions() {
+        let box = Selection.standard.with(model: .box)
+        XCTAssertEqual(box.resolution, "small")
+        XCTAssertEqual(box.with(model: .sphere).resolution, "small")
+        var medium = box
+        medium.resolution = "medium"
+        XCTAssertEqual(medium.with(model: .torus).resolution, "medium")
+        XCTAssertEqual(medium.with(model: .cloth).resolution, "50x50")
+    }
+
+    func testEveryOfferedResolutionBuilds() throws {
+        // The small ones of each model (the large ones are exercised by the benchmark).
+        for m in ModelKind.all {
+            let r = m.resolutions[0]
+            let sim = try Simulation(config: Selection(model: m, resolution: r, integrator: .euler, backend: .serial).config())
+            XCTAssertTrue(sim.nodeCount() > 0, "\(m.name) \(r)")
+        }
+    }
+}

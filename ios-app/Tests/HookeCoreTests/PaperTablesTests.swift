@@ -1,0 +1,50 @@
+// The embedded paper tables: the same as the CLI's JSON, and read the way the CLI reads them.
+import Foundation
+@testable import HookeCore
+import XCTest
+
+final class PaperTablesTests: XCTestCase {
+    static let allTests = [
+        ("testEmbeddedCopyMatchesTheCliJson", testEmbeddedCopyMatchesTheCliJson),
+        ("testTablesReadAsThePaperPrintsThem", testTablesReadAsThePaperPrintsThem),
+    ]
+
+    /// rust/hooke-cli/src/hong2016-tables.json: HOOKE_PAPER_JSON (test-linux.sh sets it) or
+    /// found from this file's path (a checkout on a Mac).
+    func cliJson() throws -> Data {
+        let env = ProcessInfo.processInfo.environment["HOOKE_PAPER_JSON"]
+        let fromSource = URL(fileURLWithPath: #filePath).deletingLastPathComponent()
+            .appendingPathComponent("../../../rust/hooke-cli/src/hong2016-tables.json").standardized.path
+        for path in [env, fromSource].compactMap({ $0 }) where FileManager.default.fileExists(atPath: path) {
+            return try Data(contentsOf: URL(fileURLWithPath: path))
+        }
+        throw XCTSkip("hong2016-tables.json not reachable from here (set HOOKE_PAPER_JSON)")
+    }
+
+    func testEmbeddedCopyMatchesTheCliJson() throws {
+        let file = try JSONSerialization.jsonObject(with: cliJson()) as? NSDictionary
+        let embedded = try JSONSerialization.jsonObject(with: Data(PaperTables.embeddedJSON.utf8)) as? NSDictionary
+        XCTAssertNotNil(file)
+        XCTAssertEqual(file, embedded, "PaperTables.swift's copy drifted from rust/hooke-cli/src/hong2016-tables.json")
+    }
+
+    func testTablesReadAsThePaperPrintsThem() throws {
+        let t = PaperTables.builtIn
+        XCTAssertTrue(t.source.contains("Nexus 7"))
+        XCTAssertEqual(t.table1.sizes, ["50x50", "70x70", "100x100", "200x200", "500x400", "700x500"])
+        XCTAssertEqual(t.table1.nodes, [2500, 4900, 10000, 40000, 200000, 350000])
+        XCTAssertEqual(t.table1.springsPaper.last, 4_188_004)
+        XCTAssertEqual(t.table1.columns, ["cpu", "threads", "gpu"])
+        XCTAssertEqual(t.table3.columns, ["cpu", "threads", "gpu_threads"])
+        XCTAssertEqual(t.table1.ms(size: 0, integrator: "semi_euler", column: "cpu"), 19.475)
+        XCTAssertEqual(t.table1.ms(size: 5, integrator: "rk4", column: "gpu"), 115.649)
+        XCTAssertEqual(t.table3.ms(size: 0, integrator: "midpoint", column: "gpu_threads"), 11.21)
+        XCTAssertNil(t.table1.ms(size: 6, integrator: "rk4", column: "gpu"))
+        XCTAssertNil(t.table1.ms(size: 0, integrator: "verlet", column: "cpu"))
+        XCTAssertEqual(["serial", "threads", "paper-mutex", "gpu", "gpu-hybrid"].map(t.table1.column(for:)),
+                       ["cpu", "threads", "threads", "gpu", "gpu"])
+        XCTAssertEqual(t.table3.column(for: "gpu-hybrid"), "gpu_threads")
+        XCTAssertEqual(t.table3.model, "drop")
+        XCTAssertNil(t.table(2))
+    }
+}

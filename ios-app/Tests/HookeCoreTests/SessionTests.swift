@@ -1,0 +1,246 @@
+// The simulation screen's state machine against the real library: start, pause, reset,
+// hot swaps, refused backends, lifecycle, and a blow-up recovered with the suggested dt.
+import Foundation
+import Hooke
+@testable import HookeCore
+import XCTest
+
+final class SessionTests: XCTestCase {
+    static let allTests = [
+        ("testBackendsAreProbedWithReasons", testBackendsAreProbedWithReasons),
+        ("testStartPauseResetAndTicks", testStartPauseResetAndTicks),
+        ("testSwapsKeepTheStateAndModelChangesRebuild", testSwapsKeepTheStateAndModelChangesRebuild),
+        ("testUnavailableBackendIsRefusedWithItsReason", testUnavailableBackendIsRefusedWithItsReason),
+        ("testBackgroundPausesAndForegroundResumes", testBackgroundPausesAndForegroundResumes),
+        ("testBlowUpOffersTheSuggestedDtAndApplyingItRunsAgain", testBlowUpOffersTheSuggestedDtAndApplyingItRunsAgain),
+        ("testInvalidSelectionFailsTypedAndResetRecovers", testInvalidSelectionFailsTypedAndResetRecovers),
+        ("testTouchPokesThroughTheSession", testTouchPokesThroughTheSession),
+    ]
+
+    override class func setUp() { initLogging(level: .error) }
+
+    let backends = BackendOption.probe()
+    var clock = 0.0
+
+    func tick(_ s: SimulationSession, _ n: Int = 1) -> SessionSnapshot {
+        var snap = s.snapshot
+        for _ in 0..<n {
+            clock += 1.0 / 64
+            snap = s.tick(at: clock)
+        }
+        return snap
+    }
+
+    func testBackendsAreProbedWithReasons() {
+        let available = availableBackends()
+        XCTAssertEqual(backends.map(\.backend), Backend.all)
+        for o in backends {
+            XCTAssertEqual(o.isAvailable, available.contains(o.backend), o.backend.name)
+            if let why = o.unavailableReason { XCTAssertFalse(why.isEmpty, o.backend.name) }
+        }
+        XCTAssertTrue([Backend.serial, .threads, .paperMutex].allSatisfy { b in backends.first { $0.backend == b }!.isAvailable })
+        // What the library itself says for each unavailable one.
+        for o in backends where !o.isAvailable {
+            do {
+                _ = try Simulation(config: SceneConfig(model: .cloth, resolution: "4x4", integrator: .euler, backend: o.backend))
+                XCTFail("\(o.backend.name) built")
+            } catch let HookeError.GpuUnavailable(reason) {
+                XCTAssertEqual(o.unavailableReason, reason)
+            } catch {
+                XCTFail("\(error)")
+            }
+        }
+    }
+
+    func testStartPauseResetAndTicks() throws {
+        let s = SimulationSession(selection: .standard, backends: backends, statisticsWindow: 8)
+        var snap = s.snapshot
+        XCTAssertEqual(snap.state.phase, .idle)
+        XCTAssertEqual(snap.state.selection, .standard)
+        XCTAssertEqual(snap.state.nodes, 2500)
+        XCTAssertEqual(snap.state.springs, 14502) // the paper's 29,004 counted once
+        XCTAssertTrue(snap.state.dtIsAuto)
+        let dt = try XCTUnwrap(snap.state.dt)
+        XCTAssertTrue(dt > 0 && dt <= 1.0 / 60)
+        XCTAssertTrue(snap.state.canStart && !snap.state.canPause)
+        XCTAssertEqual(tick(s).statistics.steps, 0, "idle: a tick does not step")
+
+        XCTAssertEqual(s.start().state.phase, .running)
+        snap = tick(s, 3)
+        let report = try XCTUnwrap(snap.lastReport)
+        // One frame is 1/60 s of simulated time in steps of dt.
+        XCTAssertEqual(Double(report.steps), (1.0 / 60 / dt).rounded(), accuracy: 1)
+        XCTAssertEqual(report.simTime, 3.0 / 60, accuracy: dt / 2 + 1e-9)
+        XCTAssertEqual(snap.statistics.history.count, 3)
+        XCTAssertEqual(snap.statistics.totalMs?.count, 3)
+        XCTAssertTrue(snap.statistics.totalMs!.min > 0)
+        XCTAssertTrue(snap.statistics.forceMs!.mean <= snap.statistics.totalMs!.mean)
+        XCTAssertEqual(snap.statistics.fps, 64)
+        XCTAssertTrue(snap.statistics.stepsPerSecond!.mean > 0)
+
+        XCTAssertEqual(s.pause().state.phase, .paused)
+        XCTAssertEqual(tick(s, 2).statistics.history.count, 3, "paused: no step")
+        XCTAssertEqual(s.start().state.phase, .running)
+        XCTAssertEqual(tick(s).statistics.history.count, 4)
+        XCTAssertEqual(s.pause().state.canStart, true)
+
+        snap = s.reset()
+        XCTAssertEqual(snap.state.phase, .idle)
+        XCTAssertNil(snap.lastReport)
+        XCTAssertEqual(snap.statistics.history, [])
+        let fresh = try Simulation(config: Selection.standard.config())
+        XCTAssertEqual(s.withSimulation { $0.positionsBytes() }, fresh.positionsBytes())
+    }
+
+    func testSwapsKeepTheStateAndModelChangesRebuild() throws {
+        let s = SimulationSession(selection: .standard, backends: backends)
+        s.start()
+        _ = tick(s, 2)
+        let before = try XCTUnwrap(s.withSimulation { $0.positionsBytes() })
+        var wanted = Selection.standard
+        wanted.integrator = .rk4
+        wanted.backend = .serial
+        var snap = s.select(wanted)
+        XCTAssertEqual(snap.state.selection, wanted)
+        XCTAssertEqual(snap.state.phase, .running, "a hot swap keeps running")
+        XCTAssertNil(snap.state.notice)
+        XCTAssertEqual(s.withSimulation { $0.positionsBytes() }, before, "a hot swap keeps the state")
+        XCTAssertEqual(s.withSimulation { $0.config().integrator }, .rk4)
+        XCTAssertEqual(s.withSimulation { $0.config().backend }, .serial)
+        XCTAssertEqual(snap.statistics.history, [], "new timings for the new pair")
+        XCTAssertTrue(tick(s).lastReport!.steps > 0)
+
+        // A new model builds a new simulation; running stays running.
+        snap = s.select(wanted.with(model: .torus))
+        XCTAssertEqual(snap.state.selection.model, .torus)
+        XCTAssertEqual(snap.state.selection.resolution, "small")
+        XCTAssertEqual(snap.state.phase, .running)
+        XCTAssertEqual(snap.state.nodes, s.withSimulation { $0.nodeCount() })
+        XCTAssertEqual(s.withSimulation { $0.config().integrator }, .rk4)
+        let torusSmall = snap.state.nodes
+        s.pause()
+        var small = snap.state.selection
+        small.resolution = "medium"
+        snap = s.select(small)
+        XCTAssertEqual(snap.state.phase, .idle, "a paused screen rebuilt is at rest")
+        XCTAssertTrue(snap.state.nodes > torusSmall, "\(snap.state.nodes)")
+    }
+
+    func testUnavailableBackendIsRefusedWithItsReason() throws {
+        let s = SimulationSession(selection: .standard, backends: backends)
+        for o in backends where !o.isAvailable {
+            var wanted = Selection.standard
+            wanted.backend = o.backend
+            let snap = s.select(wanted)
+            XCTAssertEqual(snap.state.selection.backend, .threads)
+            let notice = try XCTUnwrap(snap.state.notice)
+            XCTAssertTrue(notice.contains(o.unavailableReason!), notice)
+            XCTAssertEqual(snap.state.phase, .idle)
+        }
+        // A session asked to start on an unavailable backend falls back to threads, saying why.
+        var onGpu = Selection.standard
+        onGpu.backend = .gpu
+        if let why = backends.first(where: { $0.backend == .gpu })?.unavailableReason {
+            let g = SimulationSession(selection: onGpu, backends: backends)
+            XCTAssertEqual(g.snapshot.state.selection.backend, .threads)
+            XCTAssertTrue(g.snapshot.state.notice!.contains(why))
+        }
+        // A forced refusal: a backend marked unavailable by the caller is not tried.
+        let marked = backends.map { $0.backend == .serial ? BackendOption(backend: .serial, unavailableReason: "test says no") : $0 }
+        let m = SimulationSession(selection: .standard, backends: marked)
+        var serial = Selection.standard
+        serial.backend = .serial
+        let snap = m.select(serial)
+        XCTAssertEqual(snap.state.selection.backend, .threads)
+        XCTAssertEqual(snap.state.notice, "serial is unavailable: test says no")
+    }
+
+    func testBackgroundPausesAndForegroundResumes() {
+        let s = SimulationSession(selection: .standard, backends: backends)
+        s.start()
+        var snap = s.enterBackground()
+        XCTAssertEqual(snap.state.phase, .paused)
+        XCTAssertTrue(snap.state.pausedByBackground)
+        XCTAssertEqual(tick(s).statistics.steps, 0)
+        snap = s.enterForeground()
+        XCTAssertEqual(snap.state.phase, .running)
+        XCTAssertFalse(snap.state.pausedByBackground)
+        // Paused by the user: coming back does not resume.
+        s.pause()
+        s.enterBackground()
+        XCTAssertEqual(s.enterForeground().state.phase, .paused)
+        // Idle stays idle.
+        s.reset()
+        s.enterBackground()
+        XCTAssertEqual(s.enterForeground().state.phase, .idle)
+    }
+
+    func testBlowUpOffersTheSuggestedDtAndApplyingItRunsAgain() throws {
+        let cloth = Selection(model: .cloth, resolution: "30x30", integrator: .euler, backend: .serial)
+        let s = SimulationSession(selection: cloth, backends: backends)
+        var snap = s.setDt(0.01)
+        XCTAssertEqual(snap.state.dt!, 0.01, accuracy: 1e-9) // the library keeps dt in f32
+        XCTAssertFalse(snap.state.dtIsAuto)
+        s.start()
+        for _ in 0..<100 where s.snapshot.state.isRunning { snap = tick(s) }
+        guard case let .failed(.unstable(step, _, suggested)) = snap.state.phase else {
+            return XCTFail("expected a blow-up, got \(snap.state.phase)")
+        }
+        XCTAssertTrue(step > 0)
+        XCTAssertTrue(suggested > 0 && suggested < 0.01, "\(suggested)")
+        XCTAssertEqual(snap.state.suggestedDt, suggested)
+        XCTAssertFalse(snap.state.canStart, "a failed screen needs reset or the suggested dt")
+        XCTAssertEqual(s.start().state.phase, snap.state.phase)
+        XCTAssertTrue(snap.state.error!.description.contains("Suggested dt"))
+
+        snap = s.applySuggestedDt()
+        XCTAssertEqual(snap.state.phase, .running)
+        XCTAssertEqual(snap.state.dt!, suggested, accuracy: suggested * 1e-6)
+        XCTAssertFalse(snap.state.dtIsAuto)
+        XCTAssertEqual(s.withSimulation { $0.dt() }, snap.state.dt)
+        snap = tick(s, 30)
+        XCTAssertEqual(snap.state.phase, .running, "stable at the suggested dt")
+        XCTAssertEqual(snap.lastReport!.dt, suggested, accuracy: suggested * 1e-6)
+        XCTAssertEqual(snap.lastReport!.simTime, 0.5, accuracy: suggested / 2 + 1e-9)
+        // Applying again outside a failure does nothing.
+        XCTAssertEqual(s.applySuggestedDt().state.phase, .running)
+        // Back to the automatic step.
+        snap = s.setDt(nil)
+        XCTAssertTrue(snap.state.dtIsAuto)
+        XCTAssertNotEqual(snap.state.dt, suggested)
+        XCTAssertEqual(s.setDt(-1).state.notice?.hasPrefix("Invalid configuration"), true)
+    }
+
+    func testInvalidSelectionFailsTypedAndResetRecovers() {
+        let bad = Selection(model: .cloth, resolution: "1x50", integrator: .euler, backend: .serial)
+        let s = SimulationSession(selection: bad, backends: backends)
+        guard case let .failed(.invalidConfig(reason)) = s.snapshot.state.phase else {
+            return XCTFail("\(s.snapshot.state.phase)")
+        }
+        XCTAssertFalse(reason.isEmpty)
+        XCTAssertNil(s.withSimulation { $0.nodeCount() })
+        XCTAssertEqual(s.start().state.phase, s.snapshot.state.phase, "nothing to start")
+        var good = bad
+        good.resolution = "20x20"
+        let snap = s.select(good)
+        XCTAssertEqual(snap.state.phase, .idle)
+        XCTAssertEqual(snap.state.nodes, 400)
+        XCTAssertEqual(ScreenError(HookeError.GpuUnavailable(reason: "r")), .gpuUnavailable(reason: "r"))
+        XCTAssertEqual(ScreenError(SelectionError.missingValue("-k")), .internal(reason: "-k: missing value"))
+    }
+
+    func testTouchPokesThroughTheSession() throws {
+        var c = Selection(model: .cloth, resolution: "20x20", integrator: .euler, backend: .serial)
+        c.backend = .serial
+        let s = SimulationSession(selection: c, backends: backends)
+        let planner = try XCTUnwrap(s.pokePlanner())
+        let h = 1.0 / 19
+        let hit = Vector3(x: 10 * h, y: 0, z: 10 * h) // node (10, 10)
+        let within = planner.nodesWithin(hit)
+        // Nodes (i, j) with (i-10)^2 + (j-10)^2 < (r/h)^2, r = 0.1 * sqrt(2): 21 of them.
+        XCTAssertEqual(within, 21)
+        let moved = s.poke(at: hit, impulse: planner.tapImpulse(at: hit), radius: planner.radius)
+        XCTAssertEqual(Int(moved), within)
+        XCTAssertEqual(s.poke(at: Vector3(x: 9, y: 9, z: 9), impulse: planner.tapImpulse(at: hit), radius: planner.radius), 0)
+    }
+}
