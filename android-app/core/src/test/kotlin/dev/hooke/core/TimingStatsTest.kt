@@ -1,0 +1,79 @@
+package dev.hooke.core
+
+import org.junit.Assert.assertEquals
+import org.junit.Assert.assertNull
+import org.junit.Test
+
+class TimingStatsTest {
+    private val ms = 1_000_000L
+
+    @Test fun summaryOfAKnownSequence() {
+        // Nearest-rank percentiles, the textbook example: 15, 20, 35, 40, 50.
+        val sorted = doubleArrayOf(15.0, 20.0, 35.0, 40.0, 50.0)
+        assertEquals(15.0, Summary.percentile(sorted, 5.0), 0.0)
+        assertEquals(20.0, Summary.percentile(sorted, 30.0), 0.0)
+        assertEquals(20.0, Summary.percentile(sorted, 40.0), 0.0)
+        assertEquals(35.0, Summary.percentile(sorted, 50.0), 0.0)
+        assertEquals(50.0, Summary.percentile(sorted, 100.0), 0.0)
+        assertEquals(15.0, Summary.percentile(sorted, 0.0), 0.0)
+        val s = Summary.of(doubleArrayOf(40.0, 15.0, 50.0, 20.0, 35.0))
+        assertEquals(Summary(mean = 32.0, min = 15.0, max = 50.0, p50 = 35.0, p95 = 50.0), s)
+    }
+
+    @Test fun framesGiveMeansRatesAndFps() {
+        val stats = TimingStats(window = 8)
+        assertNull(stats.snapshot())
+        val steps = longArrayOf(1, 2, 1, 1, 1)
+        for (i in 0 until 5) {
+            // force 1..5, integrate 0.5..2.5, total 2..10 ms per step; a frame every 20 ms.
+            stats.record(forceMs = i + 1.0, integrateMs = 0.5 * (i + 1), totalMs = 2.0 * (i + 1), steps = steps[i], atNanos = 20 * ms * i)
+        }
+        val s = stats.snapshot()!!
+        assertEquals(Summary(mean = 3.0, min = 1.0, max = 5.0, p50 = 3.0, p95 = 5.0), s.force)
+        assertEquals(Summary(mean = 1.5, min = 0.5, max = 2.5, p50 = 1.5, p95 = 2.5), s.integrate)
+        assertEquals(Summary(mean = 6.0, min = 2.0, max = 10.0, p50 = 6.0, p95 = 10.0), s.total)
+        // 6 steps in 2 + 2*4 + 6 + 8 + 10 = 34 ms of stepping.
+        assertEquals(6000.0 / 34.0, s.stepsPerSecond, 1e-12)
+        assertEquals(176.47058823529412, s.stepsPerSecond, 1e-12)
+        // 5 frames over 80 ms: 4 intervals of 20 ms.
+        assertEquals(50.0, s.fps, 1e-12)
+        assertEquals(6L, s.steps)
+        assertEquals(5, s.frames)
+        assertEquals(listOf(2.0, 4.0, 6.0, 8.0, 10.0), s.history)
+    }
+
+    @Test fun theWindowRollsAndTheHistoryKeepsItsOwnLength() {
+        val stats = TimingStats(window = 4, historySize = 3)
+        for (i in 1..6) stats.record(0.0, 0.0, i.toDouble(), 1, i * 10 * ms)
+        val s = stats.snapshot()!!
+        assertEquals(Summary(mean = 4.5, min = 3.0, max = 6.0, p50 = 4.0, p95 = 6.0), s.total)
+        assertEquals(listOf(4.0, 5.0, 6.0), s.history)
+        assertEquals(4, s.frames)
+        assertEquals(100.0, s.fps, 1e-12) // frames at 30, 40, 50, 60 ms
+        assertEquals(1000.0 * 4 / 18, s.stepsPerSecond, 1e-12)
+    }
+
+    @Test fun framesWithoutStepsCountOnlyForFps() {
+        val stats = TimingStats(window = 10)
+        stats.record(1.0, 1.0, 4.0, 2, 0)
+        stats.record(9.0, 9.0, 99.0, 0, 25 * ms)
+        stats.record(1.0, 1.0, 2.0, 2, 50 * ms)
+        val s = stats.snapshot()!!
+        assertEquals(Summary(mean = 3.0, min = 2.0, max = 4.0, p50 = 2.0, p95 = 4.0), s.total)
+        assertEquals(40.0, s.fps, 1e-12)
+        assertEquals(3, s.frames)
+        assertEquals(4L, s.steps)
+        assertEquals(4000.0 / 12.0, s.stepsPerSecond, 1e-12)
+        stats.clear()
+        assertNull(stats.snapshot())
+    }
+
+    @Test fun oneFrameHasNoFpsYet() {
+        val stats = TimingStats()
+        stats.record(0.25, 0.125, 0.5, 4, 123)
+        val s = stats.snapshot()!!
+        assertEquals(0.0, s.fps, 0.0)
+        assertEquals(2000.0, s.stepsPerSecond, 1e-12)
+        assertEquals(Summary(0.5, 0.5, 0.5, 0.5, 0.5), s.total)
+    }
+}
