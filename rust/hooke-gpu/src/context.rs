@@ -53,6 +53,8 @@ struct Inner {
     /// The instance the adapter came from: a window surface must be created
     /// from it to be presentable with this device.
     instance: wgpu::Instance,
+    /// The adapter the device was opened on (a surface's capabilities are asked of it).
+    adapter: wgpu::Adapter,
     device: wgpu::Device,
     queue: wgpu::Queue,
     summary: AdapterSummary,
@@ -179,7 +181,7 @@ impl Gpu {
         let device_max = limits.max_compute_workgroups_per_dimension.clamp(1, 65_535);
         let max_groups = options.max_workgroups_per_dim.map_or(device_max, |m| m.clamp(1, device_max));
         log::info!("GPU: {} ({}, {})", summary.name, summary.backend, summary.device_type);
-        Ok(Self { inner: Arc::new(Inner { instance, device, queue, summary, kernels, max_groups, errors }) })
+        Ok(Self { inner: Arc::new(Inner { instance, adapter, device, queue, summary, kernels, max_groups, errors }) })
     }
 
     /// The adapter in use.
@@ -200,6 +202,11 @@ impl Gpu {
     /// The wgpu instance the device belongs to (window surfaces are created from it).
     pub fn instance(&self) -> &wgpu::Instance {
         &self.inner.instance
+    }
+
+    /// The wgpu adapter the device was opened on.
+    pub fn wgpu_adapter(&self) -> &wgpu::Adapter {
+        &self.inner.adapter
     }
 
     pub fn queue(&self) -> &wgpu::Queue {

@@ -32,6 +32,10 @@ pub enum GpuError {
     /// The time step is not a finite number > 0.
     #[error("dt = {0}: must be a finite number > 0")]
     InvalidDt(f64),
+    /// A window surface or frame could not be used: no presentable format, a
+    /// bad size, a PNG that would not encode, a handle on the wrong platform.
+    #[error("{0}")]
+    Surface(String),
     /// The state handed in does not have the model's node count.
     #[error("the state has {got} nodes but the model has {want}")]
     StateShape { got: usize, want: usize },

@@ -10,6 +10,10 @@
 //!   [`hooke::Backend`]: spring forces on the GPU, node updates on CPU
 //!   threads, with an upload and a readback per force evaluation.
 //!
+//! - [`Renderer`] ([`render`]): a lit, shaded mesh with a floor and an orbit
+//!   camera, drawn from a `gpu` simulation's own buffer or a CPU state, into
+//!   an offscreen texture (RGBA, PNG) or a window surface.
+//!
 //! Both share the force passes (`shaders/*.wgsl`, one file per pass) and the
 //! device [`Gpu`]. Buffers are f32 structure of arrays, like [`hooke::Vec3s`],
 //! so uploads and readbacks are plain byte copies. No adapter is a typed
@@ -33,10 +37,12 @@ mod kernels;
 mod launch;
 mod model;
 pub mod program;
+pub mod render;
 mod sim;
 
 pub use context::{ADAPTER_ENV, AdapterSummary, Gpu, GpuOptions};
 pub use error::{GpuError, Result};
 pub use hybrid::{ErrorSlot, GpuHybrid};
 pub use model::ForceLayout;
+pub use render::{Bounds, OrbitCamera, Positions, Renderer, encode_png};
 pub use sim::{Footprint, GpuSimulation, PositionBuffer, SimOptions};
