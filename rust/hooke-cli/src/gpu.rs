@@ -243,3 +243,27 @@ pub fn bench_gpu<T: Real>(
     };
     Ok(Record::new(label, kind, "gpu", run, args.check_steps, &timing, sums))
 }
+
+/// The GPU `hooke render` draws with (the one the GPU backends use).
+///
+/// # Errors
+/// `BackendUnavailable` naming `render` when there is no adapter.
+pub fn for_render() -> Result<&'static Gpu, CliError> {
+    gpu().map_err(|reason| CliError::BackendUnavailable { backend: "render".into(), reason })
+}
+
+/// A `gpu` simulation of `scene` for `hooke render` (drawn from its own buffer).
+///
+/// # Errors
+/// `Unsupported` for implicit Euler; `BackendUnavailable` without an adapter; device errors.
+pub fn device_sim(scene: &Scene<f32>, kind: IntegratorKind, dt: Option<f64>) -> Result<GpuSimulation, CliError> {
+    if unsupported::<f32>(kind, "gpu") {
+        return Err(unsupported_error::<f32>(kind, "gpu"));
+    }
+    new_sim(scene, kind, dt, None)
+}
+
+/// A GPU error of `backend` (or of `render` itself) as the CLI's error.
+pub fn error(backend: &str, e: GpuError) -> CliError {
+    gpu_error(backend, e)
+}

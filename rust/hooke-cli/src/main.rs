@@ -6,6 +6,7 @@ mod error;
 mod gpu;
 mod paper;
 mod plot;
+mod render;
 mod rss;
 mod scenes;
 mod stability;
@@ -31,6 +32,8 @@ enum Command {
     Accuracy(accuracy::AccuracyArgs),
     /// Largest stable dt per integrator (bisection) beside the bound from w_max
     Stability(stability::StabilityArgs),
+    /// Step a scene, then draw one frame offscreen into a PNG (needs a GPU adapter; lavapipe will do)
+    Render(render::RenderArgs),
 }
 
 fn main() -> ExitCode {
@@ -41,6 +44,7 @@ fn main() -> ExitCode {
         Command::Paper(a) => paper::run(a),
         Command::Accuracy(a) => accuracy::run(a),
         Command::Stability(a) => stability::run(a),
+        Command::Render(a) => render::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
