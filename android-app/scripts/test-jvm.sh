@@ -46,8 +46,8 @@ rm -rf "$OUT" && mkdir -p "$OUT/resources"
 # The paper's tables: the one JSON file `hooke paper` embeds, a classpath resource here as in Gradle.
 cp "$PAPER_JSON" "$OUT/resources/"
 mapfile -t SOURCES < <(find "$BINDINGS" "$CORE/main/kotlin" "$CORE/test/kotlin" -name '*.kt' | sort)
-mapfile -t TESTS < <(grep -lE '^class [A-Za-z]+Test\b' "$CORE"/test/kotlin/dev/hooke/core/*.kt |
-    xargs -n1 basename | sed 's/\.kt$//; s/^/dev.hooke.core./')
+mapfile -t TESTS < <(grep -ohE '^class [A-Za-z]+Test\b' "$CORE"/test/kotlin/dev/hooke/core/*.kt |
+    awk '{print "dev.hooke.core." $2}' | sort)
 say "compiling ${#SOURCES[@]} Kotlin files (bindings, :core main and test) with kotlinc $KOTLIN_VERSION"
 "$KOTLIN_HOME/bin/kotlinc-jvm" -nowarn -cp "$CP" -d "$OUT/android-core-tests.jar" "${SOURCES[@]}"
 compiled=$SECONDS

@@ -77,3 +77,22 @@ class TimingStatsTest {
         assertEquals(Summary(0.5, 0.5, 0.5, 0.5, 0.5), s.total)
     }
 }
+
+class TimingFormatTest {
+    @Test fun overlayLines() {
+        val stats = TimingStats()
+        stats.record(0.01234, 0.5, 1.5, 10, 0)
+        stats.record(0.01234, 0.5, 2.5, 10, 20_000_000)
+        val t = stats.snapshot()!!
+        assertEquals("force 0.0123 ms", TimingFormat.force(t))
+        assertEquals("integrate 0.500 ms", TimingFormat.integrate(t))
+        assertEquals("total 2.00 ms/step (p95 2.50, max 2.50)", TimingFormat.total(t))
+        assertEquals("500 steps/s · 50 FPS", TimingFormat.rates(t))
+        assertEquals("12.3", TimingFormat.ms(12.34))
+        assertEquals("123", TimingFormat.ms(123.4))
+        assertEquals("12,345", TimingFormat.rate(12345.4))
+        assertEquals("9.5", TimingFormat.rate(9.49))
+        val scene = SceneInfo(nodes = 2500, springs = 14502, triangles = 4802, dt = 2.99e-4, simTime = 1.5, extent = 1.41)
+        assertEquals("2,500 nodes · 14,502 springs · dt 2.99e-04 s (auto) · t = 1.50 s", TimingFormat.scene(scene, fixedDt = false))
+    }
+}

@@ -1,0 +1,63 @@
+// :core: every piece of the app that is not UI, in plain Kotlin on the JVM (no Android SDK), so
+// that it compiles and is tested on Linux too (scripts/test-jvm.sh does that with kotlinc).
+//
+// It is written against the generated UniFFI bindings (package dev.hooke). Those are compiled
+// into the app by :hooke; here a separate `bindings` source set compiles the same generated
+// files only to compile against (compileOnly) and to run the tests, so the classes exist once
+// in the APK.
+plugins {
+    alias(libs.plugins.kotlin.jvm)
+}
+
+kotlin {
+    jvmToolchain(17)
+}
+
+val repo = rootProject.layout.projectDirectory.dir("..")
+/** Written by scripts/build.sh (make android) from the Android library; not committed. */
+val bindingsDir = rootProject.layout.projectDirectory.dir("hooke/src/generated/uniffi")
+/** The host library for the JVM tests (make bindings builds it). */
+val hostLibDir = repo.dir("target/release")
+
+val bindings: SourceSet = sourceSets.create("bindings")
+kotlin.sourceSets.named("bindings") { kotlin.srcDir(bindingsDir) }
+
+sourceSets.named("main") {
+    // The paper's Tables 1 and 3: the one JSON file `hooke paper` embeds, as a classpath resource.
+    resources.srcDir(repo.dir("rust/hooke-cli/src"))
+    resources.include("hong2016-tables.json")
+}
+
+dependencies {
+    "bindingsImplementation"(libs.kotlin.stdlib)
+    "bindingsCompileOnly"(libs.jna)
+    compileOnly(bindings.output)
+    compileOnly(libs.jna)
+
+    testImplementation(bindings.output)
+    testImplementation(libs.jna)
+    testImplementation(libs.junit)
+    testImplementation(libs.kotlin.test.junit)
+}
+
+val checkBindings by tasks.registering {
+    description = "Fails with what to run when the generated bindings are missing."
+    val dir = bindingsDir.asFile
+    doFirst {
+        if (!dir.resolve("dev/hooke").isDirectory) {
+            throw GradleException("no generated bindings in $dir: run `make android` (or android-app/scripts/build.sh) first")
+        }
+    }
+}
+tasks.named("compileBindingsKotlin") { dependsOn(checkBindings) }
+
+tasks.test {
+    // Against the real library, as on Linux: needs a host build (make bindings) whose bindings
+    // match the generated ones. Skipped, saying so, where there is none.
+    val lib = hostLibDir.asFile
+    systemProperty("jna.library.path", lib.path)
+    environment("RUST_BACKTRACE", "0")
+    onlyIf("the host library ${lib}/libhooke_ffi.so exists") {
+        lib.resolve("libhooke_ffi.so").exists() || lib.resolve("libhooke_ffi.dylib").exists()
+    }
+}
