@@ -31,8 +31,8 @@ fi
 WORK=$ROOT/work/hooke-ios-core
 rm -rf "$WORK" && mkdir -p "$WORK"/{bindings,core,tests,app,lib,data}
 cp "$BINDINGS"/Hooke.swift "$BINDINGS"/HookeFFI.h "$BINDINGS"/HookeFFI.modulemap "$WORK/bindings/"
-cp ios-app/Sources/HookeCore/*.swift "$WORK/core/"
-cp ios-app/Tests/HookeCoreTests/*.swift "$WORK/tests/"
+cp ios-app/HookeKit/Sources/HookeCore/*.swift "$WORK/core/"
+cp ios-app/HookeKit/Tests/HookeCoreTests/*.swift "$WORK/tests/"
 cp ios-app/scripts/linux-xctest-main.swift "$WORK/tests/main.swift"   # top-level code must be in main.swift
 find ios-app/App -name '*.swift' -exec cp {} "$WORK/app/" \;
 cp rust/hooke-cli/src/hong2016-tables.json "$WORK/data/"

@@ -117,7 +117,8 @@ public struct Selection: Equatable, Hashable, Sendable, CustomStringConvertible 
 
     /// The selection named by launch arguments `-hooke.model NAME -hooke.resolution R
     /// -hooke.integrator NAME -hooke.backend NAME` (the UI test starts the app this way),
-    /// each defaulting to `base`'s. An unknown name is an error naming the argument.
+    /// each defaulting to `base`'s. An unknown name is an error naming the argument; other
+    /// `-hooke.` arguments are left to their readers.
     public init(arguments: [String], base: Selection = .standard) throws {
         self = base
         var modelChosen = false
@@ -143,7 +144,8 @@ public struct Selection: Equatable, Hashable, Sendable, CustomStringConvertible 
                 guard let v = Backend(name: value) else { throw SelectionError.unknown(key, value) }
                 backend = v
             default:
-                throw SelectionError.unknown(key, value)
+                i += 1 // another part of the app's argument (e.g. -hooke.benchmarkSizes)
+                continue
             }
             i += 2
         }

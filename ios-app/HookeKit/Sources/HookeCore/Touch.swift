@@ -28,17 +28,19 @@ public struct CameraGestures: Equatable, Sendable {
         fingers == 1 && startsOnBody ? .poke : .orbit
     }
 
-    /// The renderer's `orbit(dYaw:dPitch:)` for a drag of (dx, dy) points since the last update
-    /// (right turns the view right, down tilts it down).
+    /// The renderer's `orbit(dYaw:dPitch:)` (radians) for a drag of (dx, dy) points since the
+    /// last update, y down as UIKit has it: the body turns with the finger, so a drag to the
+    /// right moves the camera left about it (yaw down) and a drag down raises it (pitch up).
     public func orbit(dx: Double, dy: Double) -> (dYaw: Double, dPitch: Double) {
-        (dx * radiansPerPoint, dy * radiansPerPoint)
+        (-dx * radiansPerPoint, dy * radiansPerPoint)
     }
 
-    /// The renderer's `zoom(factor:)` for a pinch whose scale went from `previous` to `current`
-    /// (fingers apart: > 1, closer), clamped to `zoomLimits`; 1 for a degenerate scale.
+    /// The renderer's `zoom(factor:)`, which multiplies the camera distance (< 1 moves
+    /// closer), for a pinch whose scale went from `previous` to `current`: fingers apart
+    /// (scale up) come closer. Clamped to `zoomLimits`; 1 for a degenerate scale.
     public func zoom(previous: Double, current: Double) -> Double {
         guard previous > 0, current > 0, previous.isFinite, current.isFinite else { return 1 }
-        return min(max(current / previous, zoomLimits.lowerBound), zoomLimits.upperBound)
+        return min(max(previous / current, zoomLimits.lowerBound), zoomLimits.upperBound)
     }
 }
 

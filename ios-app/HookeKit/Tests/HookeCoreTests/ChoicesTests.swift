@@ -26,7 +26,8 @@ final class ChoicesTests: XCTestCase {
 
     func testLaunchArgumentsChooseTheSelection() throws {
         let s = try Selection(arguments: ["/path/Hooke", "-hooke.model", "cloth", "-hooke.resolution", "70x70",
-                                          "-hooke.backend", "threads", "-hooke.integrator", "rk4", "-Other", "x"])
+                                          "-hooke.backend", "threads", "-hooke.benchmarkSizes", "50x50",
+                                          "-hooke.integrator", "rk4", "-Other", "x"])
         XCTAssertEqual(s, Selection(model: .cloth, resolution: "70x70", integrator: .rk4, backend: .threads))
         XCTAssertEqual(try Selection(arguments: []), .standard)
         XCTAssertEqual(Selection.standard.description, "cloth 50x50, euler, threads")

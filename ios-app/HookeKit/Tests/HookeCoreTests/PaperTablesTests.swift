@@ -14,7 +14,7 @@ final class PaperTablesTests: XCTestCase {
     func cliJson() throws -> Data {
         let env = ProcessInfo.processInfo.environment["HOOKE_PAPER_JSON"]
         let fromSource = URL(fileURLWithPath: #filePath).deletingLastPathComponent()
-            .appendingPathComponent("../../../rust/hooke-cli/src/hong2016-tables.json").standardized.path
+            .appendingPathComponent("../../../../rust/hooke-cli/src/hong2016-tables.json").standardized.path
         for path in [env, fromSource].compactMap({ $0 }) where FileManager.default.fileExists(atPath: path) {
             return try Data(contentsOf: URL(fileURLWithPath: path))
         }

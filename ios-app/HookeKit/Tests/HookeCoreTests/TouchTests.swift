@@ -17,11 +17,12 @@ final class TouchTests: XCTestCase {
         XCTAssertEqual(CameraGestures.intent(fingers: 2, startsOnBody: true), .orbit)
         let g = CameraGestures(radiansPerPoint: 0.01)
         let o = g.orbit(dx: 50, dy: -25)
-        XCTAssertEqual(o.dYaw, 0.5)
+        XCTAssertEqual(o.dYaw, -0.5)
         XCTAssertEqual(o.dPitch, -0.25)
-        XCTAssertEqual(g.zoom(previous: 1, current: 1.25), 1.25)
-        XCTAssertEqual(g.zoom(previous: 1, current: 4), 2)
-        XCTAssertEqual(g.zoom(previous: 2, current: 0.5), 0.5)
+        XCTAssertEqual(g.zoom(previous: 1, current: 1.25), 0.8) // fingers apart: 0.8 x the distance
+        XCTAssertEqual(g.zoom(previous: 1, current: 4), 0.5) // clamped
+        XCTAssertEqual(g.zoom(previous: 2, current: 0.5), 2) // clamped
+        XCTAssertEqual(g.zoom(previous: 1.5, current: 1.5), 1)
         XCTAssertEqual(g.zoom(previous: 0, current: 1), 1)
     }
 
