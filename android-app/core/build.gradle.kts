@@ -1,10 +1,11 @@
 // :core: every piece of the app that is not UI, in plain Kotlin on the JVM (no Android SDK), so
 // that it compiles and is tested on Linux too (scripts/test-jvm.sh does that with kotlinc).
 //
-// It is written against the generated UniFFI bindings (package dev.hooke). Those are compiled
-// into the app by :hooke; here a separate `bindings` source set compiles the same generated
-// files only to compile against (compileOnly) and to run the tests, so the classes exist once
-// in the APK.
+// It is written against the generated UniFFI bindings (package dev.hooke). :hooke compiles the
+// bindings generated from the Android library into the app; here a separate `bindings` source
+// set compiles the host ones (`make bindings`: target/bindings/kotlin, the same files that
+// scripts/test-jvm.sh uses) only to compile against (compileOnly) and to run the tests against
+// the host library, so the classes exist once in the APK.
 plugins {
     alias(libs.plugins.kotlin.jvm)
 }
@@ -14,8 +15,8 @@ kotlin {
 }
 
 val repo = rootProject.layout.projectDirectory.dir("..")
-/** Written by scripts/build.sh (make android) from the Android library; not committed. */
-val bindingsDir = rootProject.layout.projectDirectory.dir("hooke/src/generated/uniffi")
+/** `make bindings` writes them from the host library (scripts/build.sh runs it); not committed. */
+val bindingsDir = repo.dir("target/bindings/kotlin")
 /** The host library for the JVM tests (make bindings builds it). */
 val hostLibDir = repo.dir("target/release")
 
@@ -45,15 +46,14 @@ val checkBindings by tasks.registering {
     val dir = bindingsDir.asFile
     doFirst {
         if (!dir.resolve("dev/hooke").isDirectory) {
-            throw GradleException("no generated bindings in $dir: run `make android` (or android-app/scripts/build.sh) first")
+            throw GradleException("no generated bindings in $dir: run `make bindings` (or `make android`) first")
         }
     }
 }
 tasks.named("compileBindingsKotlin") { dependsOn(checkBindings) }
 
 tasks.test {
-    // Against the real library, as on Linux: needs a host build (make bindings) whose bindings
-    // match the generated ones. Skipped, saying so, where there is none.
+    // Against the real host library that `make bindings` built with these bindings, as on Linux.
     val lib = hostLibDir.asFile
     systemProperty("jna.library.path", lib.path)
     environment("RUST_BACKTRACE", "0")
