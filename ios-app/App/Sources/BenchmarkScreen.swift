@@ -28,6 +28,14 @@ final class BenchmarkModel: ObservableObject {
 
     var allSizes: [String] { PaperTables.builtIn.table(table)?.sizes ?? [] }
 
+    func include(_ size: String, _ on: Bool) {
+        if on {
+            sizes.insert(size)
+        } else {
+            sizes.remove(size)
+        }
+    }
+
     func choose(table: Int) {
         self.table = table
         sizes = Set(allSizes.prefix(3))
@@ -84,9 +92,8 @@ struct BenchmarkScreen: View {
                     }
                     .pickerStyle(.segmented)
                     ForEach(bench.allSizes, id: \.self) { size in
-                        Toggle(size, isOn: Binding(
-                            get: { bench.sizes.contains(size) },
-                            set: { on in if on { bench.sizes.insert(size) } else { bench.sizes.remove(size) } }))
+                        Toggle(size, isOn: Binding(get: { bench.sizes.contains(size) },
+                                                   set: { bench.include(size, $0) }))
                     }
                     if bench.isRunning {
                         if let p = bench.progress {

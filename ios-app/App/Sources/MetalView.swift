@@ -20,8 +20,7 @@ final class MetalLayerView: UIView {
 
     override init(frame: CGRect) {
         super.init(frame: frame)
-        metalLayer.pixelFormat = .bgra8Unorm
-        metalLayer.framebufferOnly = true
+        // wgpu configures the layer (pixel format, drawable size) when it attaches.
         isMultipleTouchEnabled = true
         accessibilityIdentifier = "simulation.view"
     }
@@ -172,8 +171,8 @@ struct MetalView: UIViewRepresentable {
             }
         }
 
-        nonisolated func gestureRecognizer(_ g: UIGestureRecognizer,
-                                           shouldRecognizeSimultaneouslyWith other: UIGestureRecognizer) -> Bool {
+        func gestureRecognizer(_ g: UIGestureRecognizer,
+                               shouldRecognizeSimultaneouslyWith other: UIGestureRecognizer) -> Bool {
             // Pinch and two-finger orbit together; nothing else overlaps.
             (g is UIPinchGestureRecognizer && other is UIPanGestureRecognizer)
                 || (g is UIPanGestureRecognizer && other is UIPinchGestureRecognizer)

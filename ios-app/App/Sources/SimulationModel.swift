@@ -28,7 +28,8 @@ final class SimulationModel: ObservableObject {
 
     init(selection: Selection) {
         initLogging(level: .info)
-        session = SimulationSession(selection: selection)
+        let session = SimulationSession(selection: selection)
+        self.session = session
         snapshot = session.snapshot
         var problem: String?
         var made: Renderer?
@@ -40,8 +41,12 @@ final class SimulationModel: ObservableObject {
         renderer = made
         rendererProblem = problem
         loop = StepLoop(session: session, renderer: made)
-        loop.onSnapshot = { [weak self] snap in
-            Task { @MainActor in self?.snapshot = snap }
+        // The newest snapshot when the main actor gets to it (never an older one over a
+        // newer state from a button press in between).
+        loop.onSnapshot = { [weak self] _ in
+            Task { @MainActor in
+                if let self { self.snapshot = self.session.snapshot }
+            }
         }
         loop.onRenderError = { [weak self] message in
             Task { @MainActor in self?.rendererProblem = message }
