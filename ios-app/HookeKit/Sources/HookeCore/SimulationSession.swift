@@ -21,6 +21,9 @@ public final class SimulationSession: @unchecked Sendable {
     private var lastReport: StepReport?
     /// The dt the user applied (nil: auto); kept across integrator and backend swaps.
     private var userDt: Double?
+    /// Counts the actions that change what a step means (everything but pause/start), so a
+    /// tick whose step an action overtook is dropped.
+    private var generation: UInt64 = 0
 
     /// A session on `selection` (built at once; a failure shows as the `failed` phase).
     /// `backends` defaults to asking the library; a selection naming an unavailable backend
@@ -43,8 +46,11 @@ public final class SimulationSession: @unchecked Sendable {
     public var snapshot: SessionSnapshot { locked { snapshotUnlocked() } }
 
     /// Runs `body` with the simulation (for the renderer, picking and poking), if there is one.
+    /// The session's lock is not held meanwhile (`Simulation` locks itself), so a long draw
+    /// does not hold up the buttons.
     public func withSimulation<T>(_ body: (Simulation) throws -> T) rethrows -> T? {
-        try locked { try simulation.map(body) }
+        guard let sim = locked({ simulation }) else { return nil }
+        return try body(sim)
     }
 
     // MARK: actions (each returns the new snapshot)
@@ -54,7 +60,7 @@ public final class SimulationSession: @unchecked Sendable {
     /// An unavailable backend is refused with its reason as the notice.
     @discardableResult
     public func select(_ wanted: Selection) -> SessionSnapshot {
-        locked {
+        changed {
             state.notice = nil
             if let o = state.option(wanted.backend), let why = o.unavailableReason {
                 state.notice = "\(wanted.backend.name) is unavailable: \(why)"
@@ -105,7 +111,7 @@ public final class SimulationSession: @unchecked Sendable {
 
     @discardableResult
     public func pause() -> SessionSnapshot {
-        locked {
+        changed {
             if state.phase == .running { state.phase = .paused }
             state.pausedByBackground = false
             return snapshotUnlocked()
@@ -116,7 +122,7 @@ public final class SimulationSession: @unchecked Sendable {
     /// there was no simulation or the library asks for it).
     @discardableResult
     public func reset() -> SessionSnapshot {
-        locked {
+        changed {
             resetUnlocked()
             return snapshotUnlocked()
         }
@@ -126,7 +132,7 @@ public final class SimulationSession: @unchecked Sendable {
     /// other phase.
     @discardableResult
     public func applySuggestedDt() -> SessionSnapshot {
-        locked {
+        changed {
             guard let dt = state.suggestedDt, let sim = simulation else { return snapshotUnlocked() }
             do {
                 try sim.setDt(dt: dt)
@@ -147,7 +153,7 @@ public final class SimulationSession: @unchecked Sendable {
     /// phase; a refused step is a notice and changes nothing.
     @discardableResult
     public func setDt(_ dt: Double?) -> SessionSnapshot {
-        locked {
+        changed {
             state.notice = nil
             if let sim = simulation {
                 do {
@@ -165,7 +171,7 @@ public final class SimulationSession: @unchecked Sendable {
     /// The app left the screen (background, inactive): a running simulation pauses.
     @discardableResult
     public func enterBackground() -> SessionSnapshot {
-        locked {
+        changed {
             if state.phase == .running {
                 state.phase = .paused
                 state.pausedByBackground = true
@@ -187,15 +193,25 @@ public final class SimulationSession: @unchecked Sendable {
     /// One display frame at `time` (s, monotonic): when running, steps `frames` frames and
     /// records the timings (`renderMs`: the last frame's renderer submit time, if it drew);
     /// a blow-up or other error moves to `failed`. Not running: nothing.
+    ///
+    /// The step runs outside the session's lock, so actions from the main actor never wait
+    /// for a long frame; a result that an action overtook (pause, reset, a swap, a new model)
+    /// is dropped rather than recorded against the new state.
     @discardableResult
     public func tick(frames: UInt32 = 1, at time: TimeInterval, renderMs: Double? = nil) -> SessionSnapshot {
-        locked {
-            guard state.phase == .running, let sim = simulation else { return snapshotUnlocked() }
-            do {
-                let report = try sim.step(frames: frames)
+        let started: (Simulation, UInt64)? = locked {
+            guard state.phase == .running, let sim = simulation else { return nil }
+            return (sim, generation)
+        }
+        guard let (sim, seen) = started else { return snapshot }
+        let result = Result { try sim.step(frames: frames) }
+        return locked {
+            guard generation == seen, state.phase == .running else { return snapshotUnlocked() }
+            switch result {
+            case let .success(report):
                 lastReport = report
                 statistics.record(TimingSample(report, renderMs: renderMs), at: time)
-            } catch {
+            case let .failure(error):
                 state.phase = .failed(ScreenError(error))
             }
             return snapshotUnlocked()
@@ -204,10 +220,19 @@ public final class SimulationSession: @unchecked Sendable {
 
     // MARK: internals (lock held)
 
+    /// Runs `body` under the lock; every action goes through here, and all but the reads
+    /// move `generation` on (see `tick`).
     private func locked<T>(_ body: () throws -> T) rethrows -> T {
         lock.lock()
         defer { lock.unlock() }
         return try body()
+    }
+
+    private func changed<T>(_ body: () throws -> T) rethrows -> T {
+        try locked {
+            generation &+= 1
+            return try body()
+        }
     }
 
     private func snapshotUnlocked() -> SessionSnapshot {

@@ -15,6 +15,7 @@ final class SessionTests: XCTestCase {
         ("testBlowUpOffersTheSuggestedDtAndApplyingItRunsAgain", testBlowUpOffersTheSuggestedDtAndApplyingItRunsAgain),
         ("testInvalidSelectionFailsTypedAndResetRecovers", testInvalidSelectionFailsTypedAndResetRecovers),
         ("testTouchPokesThroughTheSession", testTouchPokesThroughTheSession),
+        ("testTicksOnOneThreadWhileActionsArriveOnAnother", testTicksOnOneThreadWhileActionsArriveOnAnother),
     ]
 
     override class func setUp() { initLogging(level: .error) }
@@ -242,5 +243,32 @@ final class SessionTests: XCTestCase {
         let moved = s.poke(at: hit, impulse: planner.tapImpulse(at: hit), radius: planner.radius)
         XCTAssertEqual(Int(moved), within)
         XCTAssertEqual(s.poke(at: Vector3(x: 9, y: 9, z: 9), impulse: planner.tapImpulse(at: hit), radius: planner.radius), 0)
+    }
+
+    func testTicksOnOneThreadWhileActionsArriveOnAnother() {
+        // As in the app: the step loop ticks on its thread while the main actor sends actions.
+        let s = SimulationSession(selection: Selection(model: .cloth, resolution: "20x20", integrator: .euler,
+                                                       backend: .serial), backends: backends)
+        s.start()
+        let integrators: [Integrator] = [.euler, .verlet, .rk4, .midpoint]
+        DispatchQueue.concurrentPerform(iterations: 2) { t in
+            for k in 0..<60 {
+                if t == 0 {
+                    s.tick(at: Double(k) / 64)
+                } else {
+                    var sel = s.snapshot.state.selection
+                    sel.integrator = integrators[k % integrators.count]
+                    sel.backend = k % 3 == 0 ? .threads : .serial
+                    s.select(sel)
+                    if k % 10 == 0 { s.pause(); s.start() }
+                    if k % 25 == 0 { s.reset(); s.start() }
+                }
+            }
+        }
+        let snap = s.snapshot
+        XCTAssertEqual(snap.state.phase, .running)
+        XCTAssertEqual(s.withSimulation { $0.config().integrator }, snap.state.selection.integrator)
+        XCTAssertEqual(s.withSimulation { $0.config().backend }, snap.state.selection.backend)
+        XCTAssertTrue(s.tick(at: 10).lastReport!.steps > 0)
     }
 }
