@@ -84,7 +84,7 @@ fun BenchmarkScreen(vm: BenchmarkViewModel) {
             if (s.running) {
                 Button(onClick = vm::cancel, modifier = Modifier.testTag("bench-cancel")) { Text("Cancel") }
             } else {
-                Button(onClick = vm::run, enabled = s.sizes.isNotEmpty(), modifier = Modifier.testTag("bench-run")) { Text("Run ${s.table.title.substringBefore(':')}") }
+                Button(onClick = vm::runBenchmark, enabled = s.sizes.isNotEmpty(), modifier = Modifier.testTag("bench-run")) { Text("Run ${s.table.title.substringBefore(':')}") }
             }
             OutlinedButton(
                 onClick = {

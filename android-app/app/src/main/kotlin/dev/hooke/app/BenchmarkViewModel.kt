@@ -76,7 +76,7 @@ class BenchmarkViewModel(app: Application) : AndroidViewModel(app) {
     /** The backends offered for [table]: its own three columns and the paper's mutex method. */
     fun offered(table: PaperTableId): List<Backend> = table.backends + Backend.PAPER_MUTEX
 
-    fun run() {
+    fun runBenchmark() {
         val s = _state.value
         val data = paper ?: return
         if (s.running) return
