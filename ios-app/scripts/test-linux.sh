@@ -61,6 +61,14 @@ chroot "$ROOT" /usr/bin/env -i PATH=/usr/bin:/bin HOME=/root RUST_BACKTRACE=0 \
         swiftc -parse app/*.swift
         echo "test-ios-core: app sources parse ($(ls app | wc -l) files; type-checked only by xcodebuild)"
     fi
+    # Every renderer call of the app is in RendererDriver.swift (Foundation, Hooke, HookeCore):
+    # type-checked here against the bindings once they export the renderer.
+    if grep -q "^open class Renderer\b" bindings/Hooke.swift; then
+        swiftc -typecheck -parse-as-library -I build $MAP app/RendererDriver.swift
+        echo "test-ios-core: the app'"'"'s renderer calls (RendererDriver.swift) type-check against the bindings"
+    else
+        echo "test-ios-core: the bindings export no Renderer yet; RendererDriver.swift parsed only"
+    fi
     # The test cases in Swift 5 mode (XCTest'"'"'s allTests lists are not Sendable).
     swiftc -swift-version 5 -o build/hooke-ios-core-tests -I build $MAP tests/*.swift \
         -L build -lHookeCore -lHooke -L lib -lhooke_ffi \

@@ -13,7 +13,7 @@ final class SimulationModel: ObservableObject {
     @Published private(set) var rendererProblem: String?
 
     let session: SimulationSession
-    private let renderer: Renderer?
+    private let renderer: RendererDriver?
     private let loop: StepLoop
     private let gestures = CameraGestures()
     /// The poke sizes for the touch in progress.
@@ -31,13 +31,7 @@ final class SimulationModel: ObservableObject {
         let session = SimulationSession(selection: selection)
         self.session = session
         snapshot = session.snapshot
-        var problem: String?
-        var made: Renderer?
-        do {
-            made = try Renderer()
-        } catch {
-            problem = "Renderer unavailable: \(describe(error))"
-        }
+        let (made, problem) = RendererDriver.make()
         renderer = made
         rendererProblem = problem
         loop = StepLoop(session: session, renderer: made)
@@ -101,7 +95,7 @@ final class SimulationModel: ObservableObject {
     /// The world point under pixel (x, y), if the body is there.
     func pick(x: Double, y: Double) -> Vector3? {
         guard let renderer else { return nil }
-        return session.withSimulation { sim in try? renderer.pick(simulation: sim, x: x, y: y) } ?? nil
+        return session.withSimulation { sim in renderer.pick(sim, x: x, y: y) } ?? nil
     }
 
     func tap(x: Double, y: Double) {
@@ -134,13 +128,13 @@ final class SimulationModel: ObservableObject {
     /// An orbiting drag moved by (dx, dy) points.
     func orbit(dx: Double, dy: Double) {
         let o = gestures.orbit(dx: dx, dy: dy)
-        loop.perform { renderer in _ = try? renderer.orbit(dYaw: o.dYaw, dPitch: o.dPitch) }
+        loop.perform { renderer in renderer.orbit(dYaw: o.dYaw, dPitch: o.dPitch) }
     }
 
     func pinch(previous: Double, current: Double) {
         let factor = gestures.zoom(previous: previous, current: current)
-        loop.perform { renderer in _ = try? renderer.zoom(factor: factor) }
+        loop.perform { renderer in renderer.zoom(factor: factor) }
     }
 
-    func resetCamera() { loop.perform { renderer in _ = try? renderer.resetCamera() } }
+    func resetCamera() { loop.perform { renderer in renderer.resetCamera() } }
 }

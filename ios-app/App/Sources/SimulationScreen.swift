@@ -113,6 +113,8 @@ struct Controls: View {
                     .accessibilityIdentifier("button.pause")
                 Button { model.reset() } label: { Label("Reset", systemImage: "arrow.counterclockwise") }
                     .accessibilityIdentifier("button.reset")
+                Button("Reset view") { model.resetCamera() }
+                    .accessibilityIdentifier("button.resetCamera")
                 Spacer()
                 DtLabel(state: state)
             }

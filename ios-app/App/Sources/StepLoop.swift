@@ -10,11 +10,11 @@ import UIKit
 
 final class StepLoop: @unchecked Sendable {
     private let session: SimulationSession
-    private let renderer: Renderer?
+    private let renderer: RendererDriver?
     private let condition = NSCondition()
     // Guarded by `condition`:
     private var framesDue = 0
-    private var jobs: [(Renderer) -> Void] = []
+    private var jobs: [(RendererDriver) -> Void] = []
     private var stopped = false
     private var attached = false
     // Only on the loop thread:
@@ -30,7 +30,7 @@ final class StepLoop: @unchecked Sendable {
     var onSnapshot: (@Sendable (SessionSnapshot) -> Void)?
     var onRenderError: (@Sendable (String?) -> Void)?
 
-    init(session: SimulationSession, renderer: Renderer?) {
+    init(session: SimulationSession, renderer: RendererDriver?) {
         self.session = session
         self.renderer = renderer
     }
@@ -73,7 +73,7 @@ final class StepLoop: @unchecked Sendable {
     }
 
     /// Runs `job` with the renderer on the loop thread before the next frame.
-    func perform(_ job: @escaping (Renderer) -> Void) {
+    func perform(_ job: @escaping (RendererDriver) -> Void) {
         guard renderer != nil else { return }
         condition.lock()
         jobs.append(job)
@@ -83,19 +83,14 @@ final class StepLoop: @unchecked Sendable {
 
     func attach(layerPointer: UInt64, width: UInt32, height: UInt32) {
         perform { [weak self] r in
-            do {
-                try r.attachMetalLayer(layer: layerPointer, width: width, height: height)
-                self?.setAttached(true)
-                self?.onRenderError?(nil)
-            } catch {
-                self?.setAttached(false)
-                self?.onRenderError?("Could not attach the Metal layer: \(describe(error))")
-            }
+            let problem = r.attach(layer: layerPointer, width: width, height: height)
+            self?.setAttached(problem == nil)
+            self?.onRenderError?(problem)
         }
     }
 
     func resize(width: UInt32, height: UInt32) {
-        perform { r in _ = try? r.resize(width: width, height: height) }
+        perform { r in r.resize(width: width, height: height) }
     }
 
     /// Detaches at once (the layer may be going away), waiting for a frame in flight.
@@ -104,7 +99,7 @@ final class StepLoop: @unchecked Sendable {
         condition.lock()
         attached = false
         // The loop thread takes `condition` before drawing, so no draw can be in flight here.
-        _ = try? renderer.detach()
+        renderer.detach()
         condition.unlock()
     }
 
@@ -148,7 +143,7 @@ final class StepLoop: @unchecked Sendable {
         condition.lock()
         defer { condition.unlock() }
         guard attached else { return }
-        lastRenderMs = session.withSimulation { sim in try? renderer.render(simulation: sim) } ?? nil
+        lastRenderMs = session.withSimulation { sim in renderer.render(sim) } ?? nil
     }
 }
 
