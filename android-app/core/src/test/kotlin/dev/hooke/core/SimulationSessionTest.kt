@@ -33,7 +33,7 @@ class SimulationSessionTest {
         assertEquals(Catalog.backends, BACKENDS.map { it.backend })
         for (b in listOf(Backend.SERIAL, Backend.THREADS, Backend.PAPER_MUTEX)) assertTrue("$b", BACKENDS.first { it.backend == b }.available)
         for (o in BACKENDS.filter { !it.available }) {
-            assertTrue("${o.backend}: ${o.reason}", o.reason!!.startsWith("GPU unavailable: ") && o.reason!!.length > 20)
+            assertTrue("${o.backend}: ${o.reason}", o.reason!!.startsWith("GPU unavailable: ") && o.reason.length > 20)
         }
     }
 
@@ -155,6 +155,28 @@ class SimulationSessionTest {
                 s.dismiss()
                 assertEquals(Phase.PAUSED, s.state.phase)
             }
+            s.start()
+            assertNotNull(s.frame())
+        }
+    }
+
+    @Test fun aRefusedBackendSwapKeepsTheRunningOne() {
+        // Implicit Euler has no program on the gpu backend: refused by name where a GPU runs,
+        // and GPU unavailable where none does. Either way the serial run goes on.
+        session(Selection(integrator = Integrator.IMPLICIT)).use { s ->
+            s.start()
+            s.frame()
+            val before = s.simulation!!.positionsBytes()
+            s.select(s.state.selection.copy(backend = Backend.GPU))
+            assertEquals(Phase.FAILED, s.state.phase)
+            val e = s.state.error!!
+            assertTrue("$e", e is ScreenError.InvalidConfig || e is ScreenError.GpuUnavailable)
+            assertEquals(Backend.SERIAL, s.state.selection.backend)
+            assertEquals(Integrator.IMPLICIT, s.state.selection.integrator)
+            assertEquals(Backend.SERIAL, s.simulation!!.config().backend)
+            assertArrayEquals(before, s.simulation!!.positionsBytes())
+            s.dismiss()
+            assertEquals(Phase.PAUSED, s.state.phase)
             s.start()
             assertNotNull(s.frame())
         }
