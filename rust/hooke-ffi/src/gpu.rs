@@ -32,9 +32,11 @@ pub(crate) fn shared_gpu() -> Result<Gpu, HookeError> {
 /// `GpuUnavailable`; a rejected shader or command is a bug, `Internal`.
 pub(crate) fn gpu_error(e: GpuError) -> HookeError {
     match e {
-        GpuError::Unsupported { .. } | GpuError::Layout(_) | GpuError::InvalidDt(_) | GpuError::TooLarge { .. } => {
-            HookeError::invalid(e.to_string())
-        }
+        GpuError::Surface(_)
+        | GpuError::Unsupported { .. }
+        | GpuError::Layout(_)
+        | GpuError::InvalidDt(_)
+        | GpuError::TooLarge { .. } => HookeError::invalid(e.to_string()),
         GpuError::GpuUnavailable(_)
         | GpuError::Device { .. }
         | GpuError::OutOfMemory { .. }

@@ -6,6 +6,11 @@
 //!   state, a touch poke, and bulk data as little-endian bytes
 //!   ([`Simulation::positions_bytes`], [`Simulation::triangle_indices_bytes`]).
 //!   It locks internally, so any thread may call it.
+//! - [`Renderer`]: draws a simulation into an Android `ANativeWindow` or an
+//!   iOS `CAMetalLayer` (a `gpu` one from its own buffers, a CPU one by one
+//!   upload a frame), or offscreen as PNG bytes; an orbit camera and a touch
+//!   pick. On Android two JNI entry points (`HookeSurface`, `android.rs`)
+//!   turn a Java `Surface` into the window pointer.
 //! - [`available_backends`], [`init_logging`].
 //! - [`HookeError`] (Kotlin: `HookeException`): every failure is a typed
 //!   case, and every exported call catches panics, so none crosses the FFI.
@@ -15,15 +20,19 @@
 
 uniffi::setup_scaffolding!();
 
+#[cfg(target_os = "android")]
+mod android;
 mod backend;
 mod config;
 mod error;
 mod gpu;
 mod logging;
+mod renderer;
 mod simulation;
 
 pub use backend::{Backend, MAX_THREADS, available_backends};
 pub use config::{DEFAULT_FRAME_TIME, Integrator, MAX_STEPS_PER_FRAME, ModelKind, SceneConfig, Vector3};
 pub use error::{HookeError, Result};
 pub use logging::{LogLevel, init_logging};
+pub use renderer::{CameraPose, Renderer};
 pub use simulation::{GPU_CHECK_EVERY_CALLS, MAX_STEPS_PER_CALL, Simulation, StepReport};

@@ -260,6 +260,20 @@ impl Simulation {
         self.inner.lock().unwrap_or_else(PoisonError::into_inner)
     }
 
+    /// Runs `f` on the scene and the latest positions in host memory (on
+    /// `gpu`, read back first: one copy, for a touch's pick).
+    ///
+    /// # Errors
+    /// `Internal` after a panic; `GpuUnavailable` when the readback fails; what `f` returns.
+    pub(crate) fn with_positions<R>(
+        &self,
+        f: impl FnOnce(&hooke::Scene<f32>, &hooke::Vec3s<f32>) -> Result<R>,
+    ) -> Result<R> {
+        let mut inner = self.lock()?;
+        inner.pull()?;
+        f(inner.sim.scene(), &inner.sim.state().pos)
+    }
+
     /// Runs `f` on what a renderer draws: the device simulation's own
     /// buffers on `gpu`, the core state's positions otherwise, with the scene
     /// (topology, floor) either way. Holds the lock while `f` runs.

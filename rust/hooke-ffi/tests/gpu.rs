@@ -3,7 +3,7 @@
 //! implicit/gpu pair refused by name. Skips with a message where no adapter
 //! exists, except under `CI=true`, where a missing adapter fails.
 
-use hooke_ffi::{Backend, HookeError, Integrator, ModelKind, SceneConfig, Simulation, available_backends};
+use hooke_ffi::{Backend, HookeError, Integrator, ModelKind, Renderer, SceneConfig, Simulation, available_backends};
 
 fn config(model: ModelKind, resolution: &str, integrator: Integrator, backend: Backend) -> SceneConfig {
     SceneConfig {
@@ -125,4 +125,79 @@ fn a_blow_up_on_gpu_is_unstable_with_a_suggestion() {
         Some(HookeError::Unstable { step, suggested_dt, .. }) => assert!(step > 0 && suggested_dt < 0.01),
         other => panic!("expected Unstable, got {other:?}"),
     }
+}
+
+/// (width, height, RGBA8) of PNG bytes.
+fn decode_png(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");
+    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes)).read_info().expect("PNG header");
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).expect("PNG data");
+    buf.truncate(info.buffer_size());
+    (info.width, info.height, buf)
+}
+
+fn is_mesh(p: &[u8]) -> bool {
+    let (r, g, b) = (p[0] as i32, p[1] as i32, p[2] as i32);
+    r > 40 && r > g + 20 && g >= b
+}
+
+#[test]
+fn the_renderer_draws_cpu_and_gpu_simulations_offscreen_and_picks_the_body() {
+    if !have_gpu() {
+        return;
+    }
+    let renderer = Renderer::new().unwrap();
+    // No surface on Linux: the attach calls are typed refusals, render() draws nothing.
+    for r in [renderer.attach_android_window(0x1000, 64, 64), renderer.attach_metal_layer(0x1000, 64, 64)] {
+        match r {
+            Err(HookeError::InvalidConfig { reason }) => assert!(reason.contains("not on this platform"), "{reason}"),
+            other => panic!("{other:?}"),
+        }
+    }
+    renderer.resize(64, 64).unwrap();
+    assert!(matches!(renderer.resize(0, 64), Err(HookeError::InvalidConfig { .. })));
+    renderer.detach();
+    let mut frames = Vec::new();
+    for backend in [Backend::Serial, Backend::Gpu, Backend::GpuHybrid] {
+        let sim = Simulation::new(config(ModelKind::Sphere, "small", Integrator::Verlet, backend)).unwrap();
+        sim.step(10).unwrap();
+        assert_eq!(renderer.render(sim.clone()).unwrap(), 0.0, "no surface: nothing drawn");
+        let png = renderer.render_png(sim.clone(), 160, 120).unwrap();
+        let (w, h, rgba) = decode_png(&png);
+        assert_eq!((w, h), (160, 120));
+        let mesh = rgba.chunks_exact(4).filter(|p| is_mesh(p)).count();
+        assert!(mesh > 300, "{backend:?}: {mesh} mesh pixels");
+        // The sphere is the target: a touch mid-frame picks a point on it, a corner misses.
+        let hit = renderer.pick(sim.clone(), 80.0, 60.0).unwrap_or_else(|| panic!("{backend:?}: missed the sphere"));
+        assert!(sim.poke(hit.x, hit.y, hit.z, 0.05, 0.0, 1e-3, 0.0).unwrap() > 0);
+        assert_eq!(renderer.pick(sim.clone(), 1.0, 1.0), None);
+        assert!(renderer.render_offscreen(sim.clone(), 160, 120).unwrap() > 0.0);
+        frames.push(rgba);
+        sim.reset().unwrap();
+    }
+    // The same steps and the same camera: the same picture, wherever the positions lived (f32 round-off aside).
+    let differ = frames[0].chunks_exact(4).zip(frames[1].chunks_exact(4)).filter(|(a, b)| a != b).count();
+    assert!(differ < 160 * 120 / 50, "serial vs gpu: {differ} pixels differ");
+    // The camera moves and comes back.
+    let pose = renderer.camera();
+    renderer.orbit(0.3, -0.2);
+    renderer.zoom(0.5);
+    let moved = renderer.camera();
+    assert!((moved.distance - 0.5 * pose.distance).abs() < 1e-9 && moved.pitch < pose.pitch);
+    renderer.orbit(f64::NAN, f64::INFINITY);
+    renderer.zoom(-1.0);
+    assert_eq!(renderer.camera(), moved, "non-finite moves are ignored");
+    renderer.reset_camera();
+    let sim = Simulation::new(config(ModelKind::Sphere, "small", Integrator::Verlet, Backend::Serial)).unwrap();
+    renderer.render_png(sim, 16, 16).unwrap();
+    assert_eq!(renderer.camera(), pose);
+    assert!(matches!(
+        renderer.render_png(
+            Simulation::new(config(ModelKind::Cloth, "4x4", Integrator::Euler, Backend::Serial)).unwrap(),
+            0,
+            10
+        ),
+        Err(HookeError::InvalidConfig { .. })
+    ));
 }

@@ -184,6 +184,11 @@ impl Gpu {
         Ok(Self { inner: Arc::new(Inner { instance, adapter, device, queue, summary, kernels, max_groups, errors }) })
     }
 
+    /// Whether `other` is this same opened device (a clone), whose buffers this one can use.
+    pub fn same_device(&self, other: &Gpu) -> bool {
+        Arc::ptr_eq(&self.inner, &other.inner)
+    }
+
     /// The adapter in use.
     pub fn adapter(&self) -> &AdapterSummary {
         &self.inner.summary

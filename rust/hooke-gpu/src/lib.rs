@@ -40,6 +40,9 @@ pub mod program;
 pub mod render;
 mod sim;
 
+/// The wgpu this crate is built on (surfaces and handles for the FFI's renderer).
+pub use wgpu;
+
 pub use context::{ADAPTER_ENV, AdapterSummary, Gpu, GpuOptions};
 pub use error::{GpuError, Result};
 pub use hybrid::{ErrorSlot, GpuHybrid};

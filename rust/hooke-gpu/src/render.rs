@@ -377,6 +377,8 @@ pub struct Renderer {
     fitted: Option<MeshKey>,
     depth: Option<(wgpu::TextureView, u32, u32)>,
     offscreen: Option<(wgpu::Texture, wgpu::Buffer, u32, u32)>,
+    /// The last offscreen frame not read back ([`Renderer::render_offscreen`]): the next one waits for it.
+    in_flight: Option<wgpu::SubmissionIndex>,
     window: Option<Window>,
 }
 
@@ -492,6 +494,7 @@ impl Renderer {
             fitted: None,
             depth: None,
             offscreen: None,
+            in_flight: None,
             window: None,
         };
         // The offscreen pipelines now, so a bad shader fails here and not on the first frame.
@@ -850,28 +853,7 @@ impl Renderer {
         width: u32,
         height: u32,
     ) -> Result<Vec<u8>> {
-        check_size(width, height)?;
-        let row = (4 * width).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
-        if !self.offscreen.as_ref().is_some_and(|(_, _, w, h)| *w == width && *h == height) {
-            self.offscreen = None;
-            let texture = self.gpu.device().create_texture(&wgpu::TextureDescriptor {
-                label: Some("offscreen"),
-                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: OFFSCREEN_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
-            let staging = self.gpu.buffer(
-                "offscreen readback",
-                row as u64 * height as u64,
-                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            )?;
-            self.offscreen = Some((texture, staging, width, height));
-        }
-        let Some((texture, staging, ..)) = self.offscreen.clone() else { return Ok(Vec::new()) };
+        let (texture, staging, row) = self.offscreen_target(width, height)?;
         let view = texture.create_view(&Default::default());
         let mut enc = self
             .gpu
@@ -901,6 +883,67 @@ impl Renderer {
         })?;
         self.gpu.check()?;
         Ok(rgba)
+    }
+
+    /// The offscreen texture and readback buffer for a frame size (made when the size changes).
+    fn offscreen_target(&mut self, width: u32, height: u32) -> Result<(wgpu::Texture, wgpu::Buffer, u32)> {
+        check_size(width, height)?;
+        let row = (4 * width).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+        if let Some((texture, staging, w, h)) = &self.offscreen
+            && *w == width
+            && *h == height
+        {
+            return Ok((texture.clone(), staging.clone(), row));
+        }
+        self.offscreen = None;
+        let texture = self.gpu.device().create_texture(&wgpu::TextureDescriptor {
+            label: Some("offscreen"),
+            size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: OFFSCREEN_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let staging = self.gpu.buffer(
+            "offscreen readback",
+            row as u64 * height as u64,
+            wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        )?;
+        self.offscreen = Some((texture.clone(), staging.clone(), width, height));
+        Ok((texture, staging, row))
+    }
+
+    /// Draws one frame offscreen and submits it without reading it back: what
+    /// an app frame costs the CPU, without a window (benchmarks, headless
+    /// runs). One frame is in flight at a time, as with a swap chain: this
+    /// first waits for the previous offscreen frame to finish.
+    ///
+    /// # Errors
+    /// As [`Renderer::render_to_rgba`].
+    pub fn render_offscreen<T: hooke::Real>(
+        &mut self,
+        scene: &Scene<T>,
+        positions: Positions<'_>,
+        width: u32,
+        height: u32,
+    ) -> Result<()> {
+        let (texture, ..) = self.offscreen_target(width, height)?;
+        if let Some(previous) = self.in_flight.take() {
+            self.gpu
+                .device()
+                .poll(wgpu::PollType::Wait { submission_index: Some(previous), timeout: None })
+                .map_err(|e| GpuError::Readback(e.to_string()))?;
+        }
+        let view = texture.create_view(&Default::default());
+        let mut enc = self
+            .gpu
+            .device()
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("offscreen frame") });
+        self.record(&mut enc, &view, OFFSCREEN_FORMAT, width, height, scene, positions)?;
+        self.in_flight = Some(self.gpu.queue().submit([enc.finish()]));
+        self.gpu.check()
     }
 
     /// As [`Renderer::render_to_rgba`], encoded as a PNG file's bytes.
@@ -978,7 +1021,8 @@ impl Renderer {
     }
 
     /// Draws one frame into the attached surface and presents it. Returns the
-    /// CPU time spent recording and submitting, or `None` when nothing was
+    /// CPU time spent recording, submitting and presenting (after the surface
+    /// texture was acquired: that waits for the display), or `None` when nothing was
     /// drawn (no surface attached, or the surface was out of date or hidden:
     /// it is reconfigured and the next frame draws).
     ///
@@ -989,7 +1033,6 @@ impl Renderer {
         scene: &Scene<T>,
         positions: Positions<'_>,
     ) -> Result<Option<Duration>> {
-        let start = Instant::now();
         let Some(window) = &self.window else { return Ok(None) };
         let frame = match window.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t) => t,
@@ -1007,6 +1050,8 @@ impl Renderer {
                 return Err(GpuError::Validation("acquiring the surface texture".into()));
             }
         };
+        // Timed from here: acquiring the texture waits for the display (vsync), which is not work.
+        let start = Instant::now();
         let (format, width, height) = (window.config.format, window.config.width, window.config.height);
         let view = frame.texture.create_view(&Default::default());
         let mut enc =
@@ -1060,4 +1105,45 @@ pub fn encode_png(rgba: &[u8], width: u32, height: u32) -> Result<Vec<u8>> {
         writer.finish().map_err(bad)?;
     }
     Ok(out)
+}
+
+/// A surface on an Android `ANativeWindow`.
+///
+/// # Safety
+/// `window` must be a valid `ANativeWindow*` whose reference the caller holds
+/// until the surface is dropped ([`Renderer::detach`], or dropping the renderer).
+///
+/// # Errors
+/// `Surface` when wgpu refuses the window.
+#[cfg(target_os = "android")]
+pub unsafe fn android_window_surface(
+    gpu: &Gpu,
+    window: std::ptr::NonNull<std::ffi::c_void>,
+) -> Result<wgpu::Surface<'static>> {
+    use wgpu::rwh::{AndroidDisplayHandle, AndroidNdkWindowHandle, RawDisplayHandle, RawWindowHandle};
+    let target = wgpu::SurfaceTargetUnsafe::RawHandle {
+        raw_display_handle: Some(RawDisplayHandle::Android(AndroidDisplayHandle::new())),
+        raw_window_handle: RawWindowHandle::AndroidNdk(AndroidNdkWindowHandle::new(window)),
+    };
+    // SAFETY: the caller keeps the window valid for the surface's life.
+    unsafe { gpu.instance().create_surface_unsafe(target) }
+        .map_err(|e| GpuError::Surface(format!("a surface on the ANativeWindow: {e}")))
+}
+
+/// A surface on a `CAMetalLayer`.
+///
+/// # Safety
+/// `layer` must be a valid `CAMetalLayer*` that outlives the surface.
+///
+/// # Errors
+/// `Surface` when wgpu refuses the layer.
+#[cfg(target_vendor = "apple")]
+pub unsafe fn metal_layer_surface(
+    gpu: &Gpu,
+    layer: std::ptr::NonNull<std::ffi::c_void>,
+) -> Result<wgpu::Surface<'static>> {
+    let target = wgpu::SurfaceTargetUnsafe::CoreAnimationLayer(layer.as_ptr());
+    // SAFETY: the caller keeps the layer valid for the surface's life.
+    unsafe { gpu.instance().create_surface_unsafe(target) }
+        .map_err(|e| GpuError::Surface(format!("a surface on the CAMetalLayer: {e}")))
 }
