@@ -63,16 +63,26 @@ chroot "$ROOT" /usr/bin/env -i PATH=/usr/bin:/bin HOME=/root RUST_BACKTRACE=0 \
     fi
     # Every renderer call of the app is in RendererDriver.swift (Foundation, Hooke, HookeCore):
     # type-checked here against the bindings once they export the renderer.
+    RENDERER=()
     if grep -q "^open class Renderer\b" bindings/Hooke.swift; then
-        swiftc -typecheck -parse-as-library -I build $MAP app/RendererDriver.swift
-        echo "test-ios-core: the app'"'"'s renderer calls (RendererDriver.swift) type-check against the bindings"
+        RENDERER=(-D HOOKE_RENDERER app/RendererDriver.swift app/RendererDriverTests.swift)
+        echo "test-ios-core: the app'"'"'s renderer calls (App/Sources/RendererDriver.swift) are compiled and tested"
     else
         echo "test-ios-core: the bindings export no Renderer yet; RendererDriver.swift parsed only"
     fi
     # The test cases in Swift 5 mode (XCTest'"'"'s allTests lists are not Sendable).
-    swiftc -swift-version 5 -o build/hooke-ios-core-tests -I build $MAP tests/*.swift \
+    swiftc -swift-version 5 -o build/hooke-ios-core-tests -I build $MAP tests/*.swift "${RENDERER[@]}" \
         -L build -lHookeCore -lHooke -L lib -lhooke_ffi \
         -Xlinker -rpath -Xlinker $W/build -Xlinker -rpath -Xlinker $W/lib
+    # A Vulkan driver in the chroot (lavapipe), if one was installed there, gives the
+    # renderer and the GPU backends an adapter; otherwise their unavailable paths are tested.
+    for LVP in /usr/share/vulkan/icd.d/lvp_icd.json /usr/share/vulkan/icd.d/lvp_icd.x86_64.json; do
+        if [[ -f $LVP ]]; then
+            export WGPU_BACKEND=vulkan VK_ICD_FILENAMES=$LVP NODEVICE_SELECT=1
+            echo "test-ios-core: GPU paths on lavapipe ($LVP)"
+            break
+        fi
+    done
     build/hooke-ios-core-tests
 '
 echo "test-ios-core: ok (${SECONDS}s)"

@@ -33,21 +33,21 @@ final class RendererDriver: @unchecked Sendable {
 
     func resize(width: UInt32, height: UInt32) { _ = try? renderer.resize(width: width, height: height) }
 
-    func detach() { _ = try? renderer.detach() }
+    func detach() { renderer.detach() }
 
     /// Draws `simulation` into the attached layer; the submit time, ms.
     func render(_ simulation: Simulation) -> Double? { try? renderer.render(simulation: simulation) }
 
     /// Radians (HookeCore's CameraGestures.orbit).
-    func orbit(dYaw: Double, dPitch: Double) { _ = try? renderer.orbit(dYaw: dYaw, dPitch: dPitch) }
+    func orbit(dYaw: Double, dPitch: Double) { renderer.orbit(dYaw: dYaw, dPitch: dPitch) }
 
     /// Multiplies the camera distance (< 1 closer; CameraGestures.zoom).
-    func zoom(factor: Double) { _ = try? renderer.zoom(factor: factor) }
+    func zoom(factor: Double) { renderer.zoom(factor: factor) }
 
-    func resetCamera() { _ = try? renderer.resetCamera() }
+    func resetCamera() { renderer.resetCamera() }
 
     /// The world point on the body under drawable pixel (x, y), if any.
     func pick(_ simulation: Simulation, x: Double, y: Double) -> Vector3? {
-        (try? renderer.pick(simulation: simulation, x: x, y: y)) ?? nil
+        renderer.pick(simulation: simulation, x: x, y: y)
     }
 }
