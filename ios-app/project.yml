@@ -53,6 +53,9 @@ targets:
       base:
         GENERATE_INFOPLIST_FILE: YES
         PRODUCT_BUNDLE_IDENTIFIER: dev.hooke.app.tests
+        # Hooke and HookeCore are imported from the modules the app's build put here.
+        SWIFT_INCLUDE_PATHS: $(inherited) $(BUILT_PRODUCTS_DIR)
+        SWIFT_ENABLE_EXPLICIT_MODULES: NO
   HookeAppUITests:
     type: bundle.ui-testing
     platform: iOS
