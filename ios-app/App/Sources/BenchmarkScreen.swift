@@ -11,9 +11,9 @@ final class BenchmarkModel: ObservableObject {
     @Published var table = 1
     /// The sizes to run (the largest cloths take minutes on a phone: off by default).
     @Published var sizes: Set<String> = ["50x50", "70x70", "100x100"]
-    @Published private(set) var progress: BenchmarkProgress?
-    @Published private(set) var report: BenchmarkReport?
-    @Published private(set) var failure: String?
+    @Published private(set) var progress: BenchmarkProgress? = nil
+    @Published private(set) var report: BenchmarkReport? = nil
+    @Published private(set) var failure: String? = nil
     private var task: Task<Void, Never>?
     private let cancelled = CancelFlag()
 
@@ -42,8 +42,9 @@ final class BenchmarkModel: ObservableObject {
     }
 
     func run() {
-        guard task == nil, var plan = BenchmarkPlan.paper(table: table, sizes: allSizes.filter(sizes.contains)) else { return }
-        plan.budget = 0.5
+        guard task == nil,
+              let plan = BenchmarkPlan.paper(table: table, sizes: allSizes.filter(sizes.contains), budget: 0.5)
+        else { return }
         let device = "\(UIDevice.current.model), \(UIDevice.current.systemName) \(UIDevice.current.systemVersion), "
             + "\(ProcessInfo.processInfo.activeProcessorCount) cores"
         let flag = cancelled
