@@ -30,6 +30,11 @@ val hostLibDir = repo.dir("target/release")
 val bindings: SourceSet = sourceSets.create("bindings")
 kotlin.sourceSets.named("bindings") { kotlin.srcDir(bindingsDir) }
 
+// The renderer's driver and its offscreen tests (scripts/test-jvm.sh compiles them once the
+// bindings export Renderer; the app needs them anyway).
+kotlin.sourceSets.named("main") { kotlin.srcDir("src/renderer/kotlin") }
+kotlin.sourceSets.named("test") { kotlin.srcDir("src/rendererTest/kotlin") }
+
 sourceSets.named("main") {
     // The paper's Tables 1 and 3: the one JSON file `hooke paper` embeds, as a classpath resource.
     resources.srcDir(repo.dir("rust/hooke-cli/src"))

@@ -45,8 +45,15 @@ CP=$JARS/jna.jar:$JARS/junit4.jar:$JARS/hamcrest.jar:$KLIB/kotlin-test.jar:$KLIB
 rm -rf "$OUT" && mkdir -p "$OUT/resources"
 # The paper's tables: the one JSON file `hooke paper` embeds, a classpath resource here as in Gradle.
 cp "$PAPER_JSON" "$OUT/resources/"
-mapfile -t SOURCES < <(find "$BINDINGS" "$CORE/main/kotlin" "$CORE/test/kotlin" -name '*.kt' | sort)
-mapfile -t TESTS < <(grep -ohE '^class [A-Za-z]+Test\b' "$CORE"/test/kotlin/dev/hooke/core/*.kt |
+DIRS=("$CORE/main/kotlin" "$CORE/test/kotlin")
+# The renderer's driver (and its offscreen tests) once the bindings export Renderer.
+if grep -q '^open class Renderer\b' $(find "$BINDINGS" -name '*.kt'); then
+    DIRS+=("$CORE/renderer/kotlin" "$CORE/rendererTest/kotlin")
+else
+    say "the bindings have no Renderer yet: RendererDriver and its tests left out"
+fi
+mapfile -t SOURCES < <(find "$BINDINGS" "${DIRS[@]}" -name '*.kt' | sort)
+mapfile -t TESTS < <(find "${DIRS[@]}" -name '*Test.kt' -exec grep -ohE '^class [A-Za-z]+Test\b' {} + |
     awk '{print "dev.hooke.core." $2}' | sort)
 say "compiling ${#SOURCES[@]} Kotlin files (bindings, :core main and test) with kotlinc $KOTLIN_VERSION"
 "$KOTLIN_HOME/bin/kotlinc-jvm" -nowarn -cp "$CP" -d "$OUT/android-core-tests.jar" "${SOURCES[@]}"

@@ -41,6 +41,7 @@ import androidx.lifecycle.compose.collectAsStateWithLifecycle
 import dev.hooke.core.Action
 import dev.hooke.core.Catalog
 import dev.hooke.core.Phase
+import dev.hooke.core.RenderStatus
 import dev.hooke.core.ScreenError
 import dev.hooke.core.ScreenState
 import dev.hooke.core.TimingFormat
@@ -122,11 +123,11 @@ private fun TimingOverlay(state: ScreenState, modifier: Modifier) {
 }
 
 @Composable
-private fun RendererNote(status: RendererStatus, modifier: Modifier) {
+private fun RendererNote(status: RenderStatus, modifier: Modifier) {
     val text = when (status) {
-        is RendererStatus.Unavailable -> "Not drawn: ${status.reason} (the simulation still runs and is timed)"
-        RendererStatus.NoSurface -> return
-        is RendererStatus.Drawing -> return
+        is RenderStatus.Unavailable -> "Not drawn: ${status.reason} (the simulation still runs and is timed)"
+        RenderStatus.NoSurface -> return
+        is RenderStatus.Drawing -> return
     }
     Surface(color = MaterialTheme.colorScheme.surfaceVariant, shape = RoundedCornerShape(8.dp), modifier = modifier.testTag("renderer-note")) {
         Text(text, style = MaterialTheme.typography.bodySmall, modifier = Modifier.padding(8.dp))

@@ -5,12 +5,10 @@ import android.view.Surface
 import android.view.SurfaceHolder
 import androidx.lifecycle.AndroidViewModel
 import androidx.lifecycle.viewModelScope
-import dev.hooke.HookeException
 import dev.hooke.HookeSurface
 import dev.hooke.LogLevel
-import dev.hooke.Renderer
-import dev.hooke.core.Gestures
-import dev.hooke.core.ScreenError
+import dev.hooke.core.RenderStatus
+import dev.hooke.core.RendererDriver
 import dev.hooke.core.ScreenState
 import dev.hooke.core.Selection
 import dev.hooke.core.SimulationSession
@@ -28,17 +26,11 @@ import kotlinx.coroutines.launch
 import kotlinx.coroutines.runBlocking
 import kotlinx.coroutines.yield
 
-/** Whether the Rust renderer draws the scene, and why not when it does not. */
-sealed interface RendererStatus {
-    data object NoSurface : RendererStatus
-    data class Drawing(val submitMs: Double) : RendererStatus
-    data class Unavailable(val reason: String) : RendererStatus
-}
-
 /**
- * The simulation screen's ViewModel: owns the [SimulationSession] and the [Renderer], and runs
- * the frame loop, so both survive rotation. Every call on them runs on [confined] (one at a
- * time, on Dispatchers.Default), never on the UI thread; the UI posts to it and reads [state].
+ * The simulation screen's ViewModel: owns the [SimulationSession] and the [RendererDriver] (the
+ * Rust renderer), and runs the frame loop, so both survive rotation. Every call on them runs on
+ * [confined] (one at a time, on Dispatchers.Default), never on the UI thread; the UI posts to it
+ * and reads [state]. The native window of the SurfaceView is acquired and released here.
  */
 class SimulationViewModel(app: Application) : AndroidViewModel(app) {
     /** One task at a time touches the session and the renderer. */
@@ -49,11 +41,11 @@ class SimulationViewModel(app: Application) : AndroidViewModel(app) {
     private val _state = MutableStateFlow(ScreenState())
     val state: StateFlow<ScreenState> = _state.asStateFlow()
 
-    private val _renderer = MutableStateFlow<RendererStatus>(RendererStatus.NoSurface)
-    val renderer: StateFlow<RendererStatus> = _renderer.asStateFlow()
+    private val _renderer = MutableStateFlow<RenderStatus>(RenderStatus.NoSurface)
+    val renderer: StateFlow<RenderStatus> = _renderer.asStateFlow()
 
     // Confined to [confined]:
-    private var gpu: Renderer? = null
+    private val driver = RendererDriver()
     private var window = 0L
     private var attachedSurface: Surface? = null
     private var redraw = false
@@ -83,15 +75,10 @@ class SimulationViewModel(app: Application) : AndroidViewModel(app) {
 
     private fun draw(s: SimulationSession) {
         redraw = false
-        val r = gpu ?: return
         val sim = s.simulation ?: return
-        if (window == 0L) return
-        try {
-            _renderer.value = RendererStatus.Drawing(r.render(sim))
-        } catch (e: HookeException) {
-            _renderer.value = RendererStatus.Unavailable(ScreenError.of(e).message)
-            detach()
-        }
+        driver.draw(sim)
+        if (!driver.attached) releaseWindow() // a failed frame detached it
+        _renderer.value = driver.status
     }
 
     private fun post(block: (SimulationSession) -> Unit) {
@@ -112,31 +99,19 @@ class SimulationViewModel(app: Application) : AndroidViewModel(app) {
     fun onHidden() = post { it.onHidden() }
 
     /** A two-finger drag of ([dx], [dy]) px on a [width] x [height] view orbits the camera. */
-    fun orbit(dx: Double, dy: Double, width: Double, height: Double) = post {
-        val (yaw, pitch) = Gestures.orbit(dx, dy, width, height)
-        gpu?.orbit(yaw, pitch)
-    }
+    fun orbit(dx: Double, dy: Double, width: Double, height: Double) = post { driver.orbit(dx, dy, width, height) }
 
     /** A pinch: [spanRatio] = the fingers' distance now over before (>1: apart, closer). */
-    fun zoom(spanRatio: Double) = post { gpu?.zoom(Gestures.zoom(1.0, spanRatio)) }
+    fun zoom(spanRatio: Double) = post { driver.pinch(spanRatio) }
 
-    fun resetCamera() = post { gpu?.resetCamera() }
+    fun resetCamera() = post { driver.resetCamera() }
 
     /**
      * A touch at ([x], [y]) px moving at ([vxPx], [vyPx]) px/s (0 for a tap): the renderer
      * picks the body under it and the session pokes it.
      */
     fun touch(x: Double, y: Double, vxPx: Double, vyPx: Double, width: Double, height: Double) = post { s ->
-        val r = gpu ?: return@post
-        val sim = s.simulation ?: return@post
-        val scene = s.state.scene ?: return@post
-        val hit = try {
-            r.pick(sim, x, y)
-        } catch (e: HookeException) {
-            null
-        } ?: return@post
-        val (vx, vy, vz) = Gestures.dragVelocity(vxPx, vyPx, width, height, scene.extent)
-        s.poke(hit.x, hit.y, hit.z, vx, vy, vz)
+        driver.touch(s, x, y, vxPx, vyPx, width, height)
     }
 
     /** The SurfaceView's callbacks: attach on create/change, detach (synchronously) on destroy. */
@@ -156,54 +131,42 @@ class SimulationViewModel(app: Application) : AndroidViewModel(app) {
 
     private fun attach(surface: Surface, width: Int, height: Int) {
         if (width <= 0 || height <= 0 || !surface.isValid) return
-        if (window != 0L && attachedSurface === surface) {
-            gpu?.resize(width.toUInt(), height.toUInt())
-            redraw = true
-            return
+        if (driver.attached && attachedSurface === surface) {
+            driver.resize(width, height)
+        } else {
+            detach()
+            if (driver.renderer() != null) {
+                val w = HookeSurface.windowFromSurface(surface)
+                if (w != 0L && driver.attach(width, height) { r, ww, hh -> r.attachAndroidWindow(w.toULong(), ww, hh) }) {
+                    window = w
+                    attachedSurface = surface
+                } else if (w != 0L) {
+                    HookeSurface.releaseWindow(w)
+                }
+            }
         }
-        detach()
-        val r = gpu ?: try {
-            Renderer().also { gpu = it }
-        } catch (e: HookeException) {
-            _renderer.value = RendererStatus.Unavailable(ScreenError.of(e).message)
-            return
-        }
-        val w = HookeSurface.windowFromSurface(surface)
-        if (w == 0L) {
-            _renderer.value = RendererStatus.Unavailable("the surface has no native window")
-            return
-        }
-        try {
-            r.attachAndroidWindow(w.toULong(), width.toUInt(), height.toUInt())
-        } catch (e: HookeException) {
-            HookeSurface.releaseWindow(w)
-            _renderer.value = RendererStatus.Unavailable(ScreenError.of(e).message)
-            return
-        }
-        window = w
-        attachedSurface = surface
-        _renderer.value = RendererStatus.Drawing(0.0)
+        _renderer.value = driver.status
         redraw = true
     }
 
     private fun detach() {
+        driver.detach()
+        releaseWindow()
+        _renderer.value = driver.status
+    }
+
+    /** After the renderer let go of it (detach, or a failed frame): the window's reference. */
+    private fun releaseWindow() {
         if (window == 0L) return
-        try {
-            gpu?.detach()
-        } catch (e: HookeException) {
-            // Detaching a lost surface: nothing more to release on the renderer's side.
-        }
         HookeSurface.releaseWindow(window)
         window = 0L
         attachedSurface = null
-        if (_renderer.value is RendererStatus.Drawing) _renderer.value = RendererStatus.NoSurface
     }
 
     override fun onCleared() {
         runBlocking(confined) {
             detach()
-            gpu?.close()
-            gpu = null
+            driver.close()
             sessionForCleanup?.close()
         }
     }
