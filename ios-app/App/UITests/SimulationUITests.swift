@@ -18,7 +18,7 @@ final class SimulationUITests: XCTestCase {
         XCTAssertTrue(app.buttons["picker.backend"].label.contains("threads"), app.buttons["picker.backend"].label)
         let overlay = app.staticTexts["overlay.total"]
         XCTAssertTrue(overlay.waitForExistence(timeout: 10))
-        XCTAssertTrue(app.staticTexts.containing(NSPredicate(format: "label CONTAINS %@", "2500 nodes")).count > 0)
+        XCTAssertTrue(app.staticTexts.matching(NSPredicate(format: "label CONTAINS %@", "2500 nodes")).count > 0)
 
         start.tap()
         // The overlay's total ms per step turns from "none" into a number once frames are stepped.
