@@ -65,13 +65,17 @@ bindings: setup
 	$(BINDGEN) --language kotlin --out-dir target/bindings/kotlin
 	$(BINDGEN) --language swift --out-dir target/bindings/swift
 
-# JUnit on the JVM (kotlinc from npm and JNA/JUnit from Debian, cached in ~/.cache/hooke), then the FFI figures.
-test-kotlin: bindings
-	bash tests/kotlin/run.sh $(FFI_LIB_DIR) target/bindings/kotlin
+# The GPU backends and the renderer run on lavapipe in the binding tests (where it is installed).
+LVP_ENV = if [ -f $(LVP_ICD) ]; then export WGPU_BACKEND=vulkan VK_ICD_FILENAMES=$(LVP_ICD) NODEVICE_SELECT=1; fi;
 
-# XCTest in a cached Debian trixie chroot (~/.cache/hooke/swift-chroot; made on first use, needs root).
-test-swift: bindings
-	bash tests/swift/run.sh $(FFI_LIB_DIR) target/bindings/swift
+# JUnit on the JVM (kotlinc from npm and JNA/JUnit from Debian, cached in ~/.cache/hooke), then the FFI figures.
+test-kotlin: bindings gpu-deps
+	$(LVP_ENV) bash tests/kotlin/run.sh $(FFI_LIB_DIR) target/bindings/kotlin
+
+# XCTest in a cached Debian trixie chroot (~/.cache/hooke/swift-chroot; made on first use, needs root;
+# lavapipe is installed into it once, and the GPU environment is passed in).
+test-swift: bindings gpu-deps
+	$(LVP_ENV) bash tests/swift/run.sh $(FFI_LIB_DIR) target/bindings/swift
 
 check-mobile: setup
 	rustup target add aarch64-linux-android aarch64-apple-ios

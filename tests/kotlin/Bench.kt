@@ -64,4 +64,39 @@ fun main() {
                 .format(energy, steps.toInt(), sim.dt(), median(frame), median(overhead), percentile(overhead, 0.9), median(empty)))
         }
     }
+
+    // One app frame with drawing: step(1) + its report + renderer.renderOffscreen (record and submit
+    // one frame, the previous one waited for, as a swap chain would), timed from Kotlin, against the
+    // Rust-side timing of the same work in the same frame: the stepping (steps x total_ms, measured
+    // inside Simulation.step around the run) plus the whole renderOffscreen call (its return value,
+    // measured from its first line to its last). What remains is the FFI cost of the frame: the two
+    // calls through JNA, the locks, building and returning the report. Cloth 50x50, 320x240 frames.
+    if (Backend.GPU !in availableBackends()) {
+        println("bench: app frame with render: skipped (no GPU adapter)")
+        return
+    }
+    Renderer().use { renderer ->
+        for (backend in listOf(Backend.SERIAL, Backend.GPU)) for (energy in listOf(false, true)) {
+            Simulation(config(ModelKind.CLOTH, "50x50", backend = backend).copy(reportEnergy = energy)).use { sim ->
+                repeat(60) { sim.step(1u); renderer.renderOffscreen(sim, 320u, 240u) }
+                val wall = mutableListOf<Double>()
+                val inner = mutableListOf<Double>()
+                val overhead = mutableListOf<Double>()
+                repeat(400) {
+                    val t0 = System.nanoTime()
+                    val r = sim.step(1u)
+                    val renderMs = renderer.renderOffscreen(sim, 320u, 240u)
+                    val w = (System.nanoTime() - t0) / 1e3
+                    val rust = (r.steps.toDouble() * r.totalMs + renderMs) * 1e3
+                    wall += w
+                    inner += rust
+                    overhead += w - rust
+                }
+                println(("bench: app frame (step(1) + report + renderOffscreen 320x240), cloth 50x50 on %s, report_energy=%s: " +
+                    "median %.0f us from Kotlin, %.0f us inside Rust (ratio %.3f); FFI overhead median %.1f us, p90 %.1f us (budget 50 us)")
+                    .format(backend.name.lowercase(), energy, median(wall), median(inner), median(wall) / median(inner),
+                        median(overhead), percentile(overhead, 0.9)))
+            }
+        }
+    }
 }

@@ -3,10 +3,12 @@
 package dev.hooke.test
 
 import dev.hooke.*
+import java.io.ByteArrayInputStream
 import java.nio.ByteBuffer
 import java.nio.ByteOrder
 import java.util.concurrent.CyclicBarrier
 import java.util.concurrent.atomic.AtomicReference
+import javax.imageio.ImageIO
 import kotlin.concurrent.thread
 import kotlin.test.assertFailsWith
 import org.junit.Assert.assertArrayEquals
@@ -37,6 +39,21 @@ fun ints(bytes: ByteArray): IntArray {
     return out
 }
 
+/** Whether the GPU backends run here; under CI=true (lavapipe installed) they must. */
+fun gpuAvailable(): Boolean {
+    val have = Backend.GPU in availableBackends()
+    if (!have && System.getenv("CI") == "true") throw AssertionError("CI=true and no GPU adapter (install lavapipe)")
+    return have
+}
+
+/** The body's orange in the renderer's frames: red well above green, green above blue. */
+fun isMesh(rgb: Int): Boolean {
+    val r = (rgb shr 16) and 0xff
+    val g = (rgb shr 8) and 0xff
+    val b = rgb and 0xff
+    return r > 40 && r > g + 20 && g >= b
+}
+
 val MODELS = listOf(
     ModelKind.CLOTH to "12x10",
     ModelKind.BOX to "small",
@@ -53,15 +70,24 @@ class SimulationTest {
         }
     }
 
-    @Test fun everyModelIntegratorAndCpuBackendSteps() {
+    @Test fun everyModelIntegratorAndBackendSteps() {
         val backends = availableBackends()
         assertTrue(backends.containsAll(listOf(Backend.SERIAL, Backend.THREADS, Backend.PAPER_MUTEX)))
+        assertEquals(gpuAvailable(), backends.containsAll(listOf(Backend.GPU, Backend.GPU_HYBRID)))
         for ((model, res) in MODELS) for (integrator in Integrator.values()) for (backend in backends) {
+            if (backend == Backend.GPU && integrator == Integrator.IMPLICIT) {
+                // No device program for implicit Euler: a typed refusal naming the pair.
+                val e = assertFailsWith<HookeException.InvalidConfig> { Simulation(config(model, res, integrator, backend)) }
+                assertTrue(e.reason, e.reason.contains("implicit") && e.reason.contains("gpu"))
+                continue
+            }
             Simulation(config(model, res, integrator, backend)).use { sim ->
                 val r = sim.step(1u)
                 val what = "$model $res $integrator $backend: $r"
                 assertTrue(what, r.steps > 0u && r.simTime > 0.0 && r.energy.isFinite())
-                assertTrue(what, r.totalMs >= 0.0 && r.forceMs >= 0.0 && r.integrateMs >= 0.0 && r.stepsPerSecond > 0.0)
+                // On gpu the passes run back to back on the device: no force/integrate split (NaN).
+                val split = if (backend == Backend.GPU) r.forceMs.isNaN() && r.integrateMs.isNaN() else r.forceMs >= 0.0 && r.integrateMs >= 0.0
+                assertTrue(what, r.totalMs > 0.0 && split && r.stepsPerSecond > 0.0)
                 assertTrue(what, floats(sim.positionsBytes()).all { it.isFinite() })
                 assertEquals(integrator, sim.config().integrator)
             }
@@ -194,16 +220,93 @@ class SimulationTest {
         }
     }
 
-    @Test fun gpuBackendsAreUnavailableForNow() {
-        for (backend in listOf(Backend.GPU, Backend.GPU_HYBRID)) {
-            if (backend in availableBackends()) continue // the GPU crate has landed and found an adapter
-            val e = assertFailsWith<HookeException.GpuUnavailable> { Simulation(config(ModelKind.CLOTH, "10x10", backend = backend)) }
-            assertTrue(e.reason.isNotEmpty())
-            Simulation(config(ModelKind.CLOTH, "10x10")).use { sim ->
-                assertFailsWith<HookeException.GpuUnavailable> { sim.setBackend(backend) }
-                assertEquals(Backend.SERIAL, sim.config().backend)
-                sim.step(1u)
+    @Test fun gpuBackendsMatchSerialAndHotSwapBothWays() {
+        if (!gpuAvailable()) {
+            // No adapter: typed refusals, and the running backend is kept.
+            for (backend in listOf(Backend.GPU, Backend.GPU_HYBRID)) {
+                val e = assertFailsWith<HookeException.GpuUnavailable> { Simulation(config(ModelKind.CLOTH, "10x10", backend = backend)) }
+                assertTrue(e.reason.isNotEmpty())
+                Simulation(config(ModelKind.CLOTH, "10x10")).use { sim ->
+                    assertFailsWith<HookeException.GpuUnavailable> { sim.setBackend(backend) }
+                    assertEquals(Backend.SERIAL, sim.config().backend)
+                    sim.step(1u)
+                }
             }
+            assertFailsWith<HookeException.GpuUnavailable> { Renderer() }
+            return
+        }
+        // The same steps on the GPU land within f32 round-off of serial.
+        for (integrator in listOf(Integrator.EULER, Integrator.RK4, Integrator.VERLET)) {
+            val want = Simulation(config(ModelKind.CLOTH, "16x16", integrator)).use { it.step(5u); floats(it.positionsBytes()) }
+            for (backend in listOf(Backend.GPU, Backend.GPU_HYBRID)) Simulation(config(ModelKind.CLOTH, "16x16", integrator, backend)).use { sim ->
+                sim.step(5u)
+                val got = floats(sim.positionsBytes())
+                val worst = got.indices.maxOf { kotlin.math.abs(got[it] - want[it]) }
+                assertTrue("$integrator $backend: off by $worst m", worst < 1e-4f)
+            }
+        }
+        // CPU -> gpu -> CPU -> gpu-hybrid -> gpu: every swap keeps positions and time, every leg steps.
+        Simulation(config(ModelKind.BOX, "small", Integrator.VERLET)).use { sim ->
+            sim.step(2u)
+            for (backend in listOf(Backend.GPU, Backend.THREADS, Backend.GPU_HYBRID, Backend.GPU, Backend.SERIAL)) {
+                val before = sim.positionsBytes()
+                val time = sim.step(0u).simTime
+                sim.setBackend(backend)
+                assertArrayEquals("$backend", before, sim.positionsBytes())
+                assertEquals(time, sim.step(0u).simTime, 0.0)
+                assertTrue("$backend", sim.step(2u).simTime > time)
+            }
+            sim.setBackend(Backend.GPU)
+            assertFailsWith<HookeException.InvalidConfig> { sim.setIntegrator(Integrator.IMPLICIT) }
+            assertEquals(Integrator.VERLET, sim.config().integrator)
+            assertEquals(Backend.GPU, sim.config().backend)
+            sim.setIntegrator(Integrator.MIDPOINT)
+            sim.setDrag(0.2)
+            assertTrue(sim.poke(0.0, 0.5, 0.0, 10.0, 0.0, 1e-3, 0.0) > 0u)
+            sim.step(1u)
+            sim.reset()
+            assertEquals(0.0, sim.step(0u).simTime, 0.0)
+            sim.setBackend(Backend.SERIAL)
+            sim.setIntegrator(Integrator.IMPLICIT)
+            assertFailsWith<HookeException.InvalidConfig> { sim.setBackend(Backend.GPU) }
+            assertEquals(Backend.SERIAL, sim.config().backend)
+        }
+    }
+
+    @Test fun rendererDrawsPngsPicksAndRefusesOtherPlatformsSurfaces() {
+        if (!gpuAvailable()) return // gpuBackendsMatchSerialAndHotSwapBothWays checks the refusal
+        Renderer().use { renderer ->
+            assertFailsWith<HookeException.InvalidConfig> { renderer.attachAndroidWindow(0x1000uL, 64u, 64u) }
+            assertFailsWith<HookeException.InvalidConfig> { renderer.attachMetalLayer(0x1000uL, 64u, 64u) }
+            assertFailsWith<HookeException.InvalidConfig> { renderer.resize(0u, 10u) }
+            renderer.detach()
+            for (backend in listOf(Backend.SERIAL, Backend.GPU)) Simulation(config(ModelKind.SPHERE, "small", Integrator.VERLET, backend)).use { sim ->
+                sim.step(10u)
+                assertEquals(0.0, renderer.render(sim), 0.0) // no surface attached: nothing drawn
+                val png = renderer.renderPng(sim, 160u, 120u)
+                assertArrayEquals(byteArrayOf(0x89.toByte(), 'P'.code.toByte(), 'N'.code.toByte(), 'G'.code.toByte(), 13, 10, 26, 10), png.copyOf(8))
+                val ihdr = ByteBuffer.wrap(png, 16, 8) // IHDR: width, height, big-endian
+                assertEquals(160, ihdr.int)
+                assertEquals(120, ihdr.int)
+                val img = ImageIO.read(ByteArrayInputStream(png))
+                assertEquals(160, img.width)
+                assertEquals(120, img.height)
+                var mesh = 0
+                for (y in 0 until img.height) for (x in 0 until img.width) if (isMesh(img.getRGB(x, y))) mesh++
+                assertTrue("$backend: $mesh mesh pixels", mesh > 300)
+                assertTrue("$backend: the corner is background", !isMesh(img.getRGB(0, 0)))
+                val hit = renderer.pick(sim, 80.0, 60.0) ?: throw AssertionError("$backend: the touch missed the sphere")
+                assertTrue(sim.poke(hit.x, hit.y, hit.z, 0.05, 0.0, 1e-3, 0.0) > 0u)
+                assertEquals(null, renderer.pick(sim, 1.0, 1.0))
+                assertTrue(renderer.renderOffscreen(sim, 160u, 120u) > 0.0)
+            }
+            val pose = renderer.camera()
+            renderer.orbit(0.4, -0.2)
+            renderer.zoom(0.5)
+            assertEquals(pose.distance / 2, renderer.camera().distance, 1e-9)
+            renderer.resetCamera()
+            Simulation(config(ModelKind.SPHERE, "small")).use { renderer.renderPng(it, 8u, 8u) }
+            assertEquals(pose, renderer.camera())
         }
     }
 
@@ -226,6 +329,7 @@ class SimulationTest {
     }
 
     @Test fun twoThreadsShareOneSimulation() {
+        val gpu = gpuAvailable()
         Simulation(config(ModelKind.CLOTH, "20x20")).use { sim ->
             val barrier = CyclicBarrier(2)
             val failure = AtomicReference<Throwable?>(null)
@@ -239,6 +343,7 @@ class SimulationTest {
                             if (t == 1) {
                                 sim.setBackend(Backend.THREADS)
                                 sim.setIntegrator(Integrator.VERLET)
+                                if (gpu) sim.setBackend(Backend.GPU)
                                 sim.setBackend(Backend.SERIAL)
                             }
                         }

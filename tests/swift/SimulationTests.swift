@@ -39,6 +39,20 @@ func hookeError(_ what: String, _ body: () throws -> Void) -> HookeError? {
     return nil
 }
 
+/// Whether the GPU backends run here; under CI=true (lavapipe installed) they must.
+func gpuAvailable() -> Bool {
+    let have = availableBackends().contains(.gpu)
+    if !have && ProcessInfo.processInfo.environment["CI"] == "true" {
+        XCTFail("CI=true and no GPU adapter (install lavapipe)")
+    }
+    return have
+}
+
+/// A big-endian u32 at `offset` of `data`.
+func bigEndianU32(_ data: Data, _ offset: Int) -> UInt32 {
+    data.subdata(in: offset..<offset + 4).reduce(0) { $0 << 8 | UInt32($1) }
+}
+
 func assertInvalidConfig(_ what: String, _ body: () throws -> Void) {
     guard let e = hookeError(what, body) else { return }
     guard case let .InvalidConfig(reason) = e else { return XCTFail("\(what): \(e) is not InvalidConfig") }
@@ -47,13 +61,14 @@ func assertInvalidConfig(_ what: String, _ body: () throws -> Void) {
 
 final class SimulationTests: XCTestCase {
     static let allTests = [
-        ("testEveryModelIntegratorAndCpuBackendSteps", testEveryModelIntegratorAndCpuBackendSteps),
+        ("testEveryModelIntegratorAndBackendSteps", testEveryModelIntegratorAndBackendSteps),
         ("testBytesDecodeToNodesAndValidTriangles", testBytesDecodeToNodesAndValidTriangles),
         ("testHotSwapsKeepTheState", testHotSwapsKeepTheState),
         ("testFramesAdvanceTheFrameTime", testFramesAdvanceTheFrameTime),
         ("testParameterChangesAndPokesKeepTheState", testParameterChangesAndPokesKeepTheState),
         ("testHostileConfigsAreTypedErrors", testHostileConfigsAreTypedErrors),
-        ("testGpuBackendsAreUnavailableForNow", testGpuBackendsAreUnavailableForNow),
+        ("testGpuBackendsMatchSerialAndHotSwapBothWays", testGpuBackendsMatchSerialAndHotSwapBothWays),
+        ("testRendererDrawsPngsPicksAndRefusesOtherPlatformsSurfaces", testRendererDrawsPngsPicksAndRefusesOtherPlatformsSurfaces),
         ("testTooLargeAStepIsUnstableWithASuggestion", testTooLargeAStepIsUnstableWithASuggestion),
         ("testReleasingTheLastReferenceFreesIt", testReleasingTheLastReferenceFreesIt),
         ("testTwoThreadsShareOneSimulation", testTwoThreadsShareOneSimulation),
@@ -64,17 +79,27 @@ final class SimulationTests: XCTestCase {
         initLogging(level: .warn) // a second call only sets the level
     }
 
-    func testEveryModelIntegratorAndCpuBackendSteps() throws {
+    func testEveryModelIntegratorAndBackendSteps() throws {
         let backends = availableBackends()
         XCTAssertTrue([.serial, .threads, .paperMutex].allSatisfy(backends.contains))
+        XCTAssertEqual(gpuAvailable(), [.gpu, .gpuHybrid].allSatisfy(backends.contains))
         for (model, res) in models {
             for integrator in integrators {
                 for backend in backends {
+                    if backend == .gpu && integrator == .implicit {
+                        // No device program for implicit Euler: a typed refusal naming the pair.
+                        let e = hookeError("implicit on gpu") { _ = try Simulation(config: config(model, res, integrator, backend)) }
+                        guard case let .InvalidConfig(reason)? = e else { return XCTFail("\(String(describing: e))") }
+                        XCTAssertTrue(reason.contains("implicit") && reason.contains("gpu"), reason)
+                        continue
+                    }
                     let sim = try Simulation(config: config(model, res, integrator, backend))
                     let r = try sim.step(frames: 1)
                     let what = "\(model) \(res) \(integrator) \(backend): \(r)"
                     XCTAssertTrue(r.steps > 0 && r.simTime > 0 && r.energy.isFinite, what)
-                    XCTAssertTrue(r.totalMs >= 0 && r.forceMs >= 0 && r.integrateMs >= 0 && r.stepsPerSecond > 0, what)
+                    // On gpu the passes run back to back on the device: no force/integrate split (NaN).
+                    let split = backend == .gpu ? r.forceMs.isNaN && r.integrateMs.isNaN : r.forceMs >= 0 && r.integrateMs >= 0
+                    XCTAssertTrue(r.totalMs > 0 && split && r.stepsPerSecond > 0, what)
                     XCTAssertTrue(floats(sim.positionsBytes()).allSatisfy { $0.isFinite }, what)
                     XCTAssertEqual(sim.config().integrator, integrator)
                 }
@@ -210,17 +235,94 @@ final class SimulationTests: XCTestCase {
         _ = try sim.step(frames: 1) // still usable
     }
 
-    func testGpuBackendsAreUnavailableForNow() throws {
-        for backend in [Backend.gpu, .gpuHybrid] where !availableBackends().contains(backend) {
-            let e = hookeError("\(backend)") { _ = try Simulation(config: config(.cloth, "10x10", .euler, backend)) }
-            guard case let .GpuUnavailable(reason)? = e else { return XCTFail("\(String(describing: e))") }
-            XCTAssertFalse(reason.isEmpty)
-            let sim = try Simulation(config: config(.cloth, "10x10"))
-            let swap = hookeError("swap to \(backend)") { try sim.setBackend(backend: backend) }
-            guard case .GpuUnavailable? = swap else { return XCTFail("\(String(describing: swap))") }
-            XCTAssertEqual(sim.config().backend, .serial)
-            _ = try sim.step(frames: 1)
+    func testGpuBackendsMatchSerialAndHotSwapBothWays() throws {
+        guard gpuAvailable() else {
+            // No adapter: typed refusals, and the running backend is kept.
+            for backend in [Backend.gpu, .gpuHybrid] {
+                let e = hookeError("\(backend)") { _ = try Simulation(config: config(.cloth, "10x10", .euler, backend)) }
+                guard case let .GpuUnavailable(reason)? = e else { return XCTFail("\(String(describing: e))") }
+                XCTAssertFalse(reason.isEmpty)
+                let sim = try Simulation(config: config(.cloth, "10x10"))
+                let swap = hookeError("swap to \(backend)") { try sim.setBackend(backend: backend) }
+                guard case .GpuUnavailable? = swap else { return XCTFail("\(String(describing: swap))") }
+                XCTAssertEqual(sim.config().backend, .serial)
+                _ = try sim.step(frames: 1)
+            }
+            let e = hookeError("Renderer()") { _ = try Renderer() }
+            guard case .GpuUnavailable? = e else { return XCTFail("\(String(describing: e))") }
+            return
         }
+        // The same steps on the GPU land within f32 round-off of serial.
+        for integrator in [Integrator.euler, .rk4, .verlet] {
+            let serial = try Simulation(config: config(.cloth, "16x16", integrator))
+            _ = try serial.step(frames: 5)
+            let want = floats(serial.positionsBytes())
+            for backend in [Backend.gpu, .gpuHybrid] {
+                let sim = try Simulation(config: config(.cloth, "16x16", integrator, backend))
+                _ = try sim.step(frames: 5)
+                let got = floats(sim.positionsBytes())
+                let worst = zip(got, want).map { abs($0 - $1) }.max() ?? .infinity
+                XCTAssertTrue(worst < 1e-4, "\(integrator) \(backend): off by \(worst) m")
+            }
+        }
+        // CPU -> gpu -> CPU -> gpu-hybrid -> gpu -> CPU: every swap keeps positions and time, every leg steps.
+        let sim = try Simulation(config: config(.box, "small", .verlet))
+        _ = try sim.step(frames: 2)
+        for backend in [Backend.gpu, .threads, .gpuHybrid, .gpu, .serial] {
+            let before = sim.positionsBytes()
+            let time = try sim.step(frames: 0).simTime
+            try sim.setBackend(backend: backend)
+            XCTAssertEqual(before, sim.positionsBytes(), "\(backend)")
+            XCTAssertEqual(time, try sim.step(frames: 0).simTime)
+            XCTAssertTrue(try sim.step(frames: 2).simTime > time, "\(backend)")
+        }
+        try sim.setBackend(backend: .gpu)
+        assertInvalidConfig("implicit on gpu") { try sim.setIntegrator(integrator: .implicit) }
+        XCTAssertEqual(sim.config().integrator, .verlet)
+        try sim.setIntegrator(integrator: .midpoint)
+        try sim.setDrag(drag: 0.2)
+        XCTAssertTrue(try sim.poke(x: 0, y: 0.5, z: 0, radius: 10, impulseX: 0, impulseY: 1e-3, impulseZ: 0) > 0)
+        _ = try sim.step(frames: 1)
+        try sim.reset()
+        XCTAssertEqual(try sim.step(frames: 0).simTime, 0)
+        try sim.setBackend(backend: .serial)
+        try sim.setIntegrator(integrator: .implicit)
+        assertInvalidConfig("gpu with implicit") { try sim.setBackend(backend: .gpu) }
+        XCTAssertEqual(sim.config().backend, .serial)
+    }
+
+    func testRendererDrawsPngsPicksAndRefusesOtherPlatformsSurfaces() throws {
+        guard gpuAvailable() else { return } // the test above checks the refusal
+        let renderer = try Renderer()
+        assertInvalidConfig("android window on Linux") { try renderer.attachAndroidWindow(window: 0x1000, width: 64, height: 64) }
+        assertInvalidConfig("metal layer on Linux") { try renderer.attachMetalLayer(layer: 0x1000, width: 64, height: 64) }
+        assertInvalidConfig("zero width") { try renderer.resize(width: 0, height: 10) }
+        renderer.detach()
+        for backend in [Backend.serial, .gpu] {
+            let sim = try Simulation(config: config(.sphere, "small", .verlet, backend))
+            _ = try sim.step(frames: 10)
+            XCTAssertEqual(try renderer.render(simulation: sim), 0, "no surface attached: nothing drawn")
+            let png = try renderer.renderPng(simulation: sim, width: 160, height: 120)
+            XCTAssertEqual(Array(png.prefix(8)), [0x89, 0x50, 0x4E, 0x47, 0x0D, 0x0A, 0x1A, 0x0A], "PNG signature")
+            XCTAssertEqual(String(decoding: png.subdata(in: 12..<16), as: UTF8.self), "IHDR")
+            XCTAssertEqual(bigEndianU32(png, 16), 160, "IHDR width")
+            XCTAssertEqual(bigEndianU32(png, 20), 120, "IHDR height")
+            XCTAssertEqual(png[24], 8, "bit depth")
+            XCTAssertEqual(png[25], 6, "colour type RGBA")
+            XCTAssertEqual(String(decoding: png.suffix(8).prefix(4), as: UTF8.self), "IEND")
+            // The sphere is the camera's target: a touch mid-frame lands on it, a corner misses.
+            guard let hit = renderer.pick(simulation: sim, x: 80, y: 60) else { return XCTFail("\(backend): missed the sphere") }
+            XCTAssertTrue(try sim.poke(x: hit.x, y: hit.y, z: hit.z, radius: 0.05, impulseX: 0, impulseY: 1e-3, impulseZ: 0) > 0)
+            XCTAssertNil(renderer.pick(simulation: sim, x: 1, y: 1))
+            XCTAssertTrue(try renderer.renderOffscreen(simulation: sim, width: 160, height: 120) > 0)
+        }
+        let pose = renderer.camera()
+        renderer.orbit(dYaw: 0.4, dPitch: -0.2)
+        renderer.zoom(factor: 0.5)
+        XCTAssertEqual(renderer.camera().distance, pose.distance / 2, accuracy: 1e-9)
+        renderer.resetCamera()
+        _ = try renderer.renderPng(simulation: try Simulation(config: config(.sphere, "small")), width: 8, height: 8)
+        XCTAssertEqual(renderer.camera(), pose)
     }
 
     func testTooLargeAStepIsUnstableWithASuggestion() throws {
@@ -247,6 +349,7 @@ final class SimulationTests: XCTestCase {
     }
 
     func testTwoThreadsShareOneSimulation() throws {
+        let gpu = gpuAvailable()
         let sim = try Simulation(config: config(.cloth, "20x20"))
         let lock = NSLock()
         var failures: [String] = []
@@ -258,6 +361,7 @@ final class SimulationTests: XCTestCase {
                     if t == 1 {
                         try sim.setBackend(backend: .threads)
                         try sim.setIntegrator(integrator: .verlet)
+                        if gpu { try sim.setBackend(backend: .gpu) }
                         try sim.setBackend(backend: .serial)
                     }
                 }

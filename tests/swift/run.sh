@@ -6,7 +6,8 @@
 # builds the bindings as module `Hooke` (libHooke.so) and the tests against it, and runs them.
 #
 # Usage: tests/swift/run.sh [LIB_DIR] [BINDINGS_DIR]   (defaults: target/release, target/bindings/swift)
-# Env: HOOKE_SWIFT_CHROOT (default $HOME/.cache/hooke/swift-chroot), HOOKE_DEBIAN_MIRROR
+# Env: WGPU_BACKEND, VK_ICD_FILENAMES, NODEVICE_SELECT, HOOKE_GPU_ADAPTER and CI pass into the chroot
+# (make test-swift sets lavapipe's); HOOKE_SWIFT_CHROOT (default $HOME/.cache/hooke/swift-chroot), HOOKE_DEBIAN_MIRROR
 # (default: the Debian mirror this machine's apt sources name). Needs root (chroot, mount).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -51,6 +52,17 @@ if [[ ! -f $ROOT/.hooke-ready ]]; then
 fi
 created=$SECONDS
 
+# Lavapipe inside the chroot, once (the GPU backends and the renderer run on it there too).
+if [[ ! -f $ROOT/.hooke-vulkan ]]; then
+    echo "test-swift: installing lavapipe (mesa-vulkan-drivers, libvulkan1) into the chroot (once)"
+    mountpoint -q "$ROOT/proc" || mount -t proc proc "$ROOT/proc"
+    chroot "$ROOT" /bin/sh -c 'apt-get update -q >/dev/null && DEBIAN_FRONTEND=noninteractive \
+        apt-get install -y -q --no-install-recommends mesa-vulkan-drivers libvulkan1 >/dev/null && apt-get clean'
+    umount "$ROOT/proc"
+    date -u >"$ROOT/.hooke-vulkan"
+fi
+vulkan=$SECONDS
+
 # Copy what the build needs into the chroot (a copy, not a bind mount: nothing inside can reach the repo).
 WORK=$ROOT/work/hooke-swift
 rm -rf "$WORK" && mkdir -p "$WORK/bindings" "$WORK/tests" "$WORK/lib"
@@ -59,7 +71,17 @@ cp tests/swift/*.swift "$WORK/tests/"
 cp "$LIB_DIR/libhooke_ffi.so" "$WORK/lib/"
 
 mountpoint -q "$ROOT/proc" || { mount -t proc proc "$ROOT/proc"; trap 'umount "$ROOT/proc" 2>/dev/null || true' EXIT; }
-chroot "$ROOT" /usr/bin/env -i PATH=/usr/bin:/bin HOME=/root RUST_BACKTRACE=0 /bin/bash -c '
+# The GPU environment (make test-swift sets lavapipe's) and CI pass into the otherwise empty environment.
+# The host's ICD path may not exist inside: Debian 13 names lavapipe's lvp_icd.json (12: lvp_icd.x86_64.json).
+if [[ -n ${VK_ICD_FILENAMES:-} && ! -f $ROOT$VK_ICD_FILENAMES ]]; then
+    lvp=$(cd "$ROOT" && ls usr/share/vulkan/icd.d/lvp_icd*.json 2>/dev/null | head -1 || true)
+    [[ -n $lvp ]] && VK_ICD_FILENAMES=/$lvp
+fi
+GPU_ENV=()
+for v in WGPU_BACKEND VK_ICD_FILENAMES NODEVICE_SELECT HOOKE_GPU_ADAPTER CI; do
+    [[ -n ${!v:-} ]] && GPU_ENV+=("$v=${!v}")
+done
+chroot "$ROOT" /usr/bin/env -i PATH=/usr/bin:/bin HOME=/root RUST_BACKTRACE=0 "${GPU_ENV[@]}" /bin/bash -c '
     set -euo pipefail
     cd /work/hooke-swift
     W=$PWD
@@ -72,4 +94,4 @@ chroot "$ROOT" /usr/bin/env -i PATH=/usr/bin:/bin HOME=/root RUST_BACKTRACE=0 /b
         -Xlinker -rpath -Xlinker $W/build -Xlinker -rpath -Xlinker $W/lib
     build/hooke-tests
 '
-echo "test-swift: ok (chroot $([[ $created -gt 0 ]] && echo "created in ${created}s" || echo cached), build and XCTest $((SECONDS - created))s)"
+echo "test-swift: ok (chroot $([[ $created -gt 0 ]] && echo "created in ${created}s" || echo cached), lavapipe $((vulkan - created))s, build and XCTest $((SECONDS - vulkan))s)"
