@@ -39,10 +39,12 @@ TARGETS=(aarch64-apple-ios aarch64-apple-ios-sim x86_64-apple-ios)
 rustup target add "${TARGETS[@]}"
 
 # The staticlib only, without the bindgen CLI (default feature) and with os_log.
+# rustc prints the system libraries and frameworks the staticlib needs (native-static-libs):
+# HookeKit/Package.swift's linkerSettings of target Hooke must cover them.
 for t in "${TARGETS[@]}"; do
     echo "== libhooke_ffi.a for $t"
     "$CARGO" rustc --release -p hooke-ffi --lib --no-default-features --features oslog \
-        --target "$t" --crate-type staticlib
+        --target "$t" --crate-type staticlib -- --print native-static-libs
 done
 OUT=$TARGET_DIR/ios
 rm -rf "$OUT" && mkdir -p "$OUT/sim" "$OUT/headers" "$OUT/bindings"
