@@ -21,6 +21,7 @@ class SimulationSession(
     backends: List<BackendOption> = Backends.probe(),
     private val nanoTime: () -> Long = System::nanoTime,
     val stats: TimingStats = TimingStats(),
+    val pacer: FramePacer = FramePacer(),
     private val listener: (ScreenState) -> Unit = {},
 ) : AutoCloseable {
     @Volatile
@@ -29,6 +30,10 @@ class SimulationSession(
 
     /** The simulation the renderer draws; null only after [close]. */
     var simulation: Simulation? = null
+        private set
+
+    /** Sub-frames ([FramePacer.SUB_FRAME] s each) stepped since the scene was built or reset. */
+    var subFrames: Long = 0
         private set
 
     init {
@@ -83,6 +88,7 @@ class SimulationSession(
             return
         }
         stats.clear()
+        subFrames = 0
         update { it.copy(phase = Phase.IDLE, error = null, timing = null, scene = it.scene?.copy(simTime = 0.0)) }
     }
 
@@ -99,6 +105,7 @@ class SimulationSession(
             return
         }
         stats.clear()
+        subFrames = 0
         update {
             it.copy(
                 selection = it.selection.copy(dt = error.suggestedDt),
@@ -137,18 +144,22 @@ class SimulationSession(
     }
 
     /**
-     * One display frame: when running, steps [frames] frames and records the timings.
-     * Returns the report, or null when not running or when the step failed (then [Phase.FAILED]).
+     * One display frame: when running, steps the [pacer]'s number of sub-frames and records the
+     * timings. Returns the report, or null when not running or when the step failed (then
+     * [Phase.FAILED]).
      */
-    fun frame(frames: UInt = 1u): StepReport? {
+    fun frame(): StepReport? {
         if (state.phase != Phase.RUNNING) return null
         val sim = simulation ?: return null
+        val frames = pacer.frames
         val report = try {
-            sim.step(frames)
+            sim.step(frames.toUInt())
         } catch (e: HookeException) {
             fail(ScreenError.of(e))
             return null
         }
+        subFrames += frames
+        pacer.record(report.totalMs * report.steps.toDouble(), frames)
         stats.record(report.forceMs, report.integrateMs, report.totalMs, report.steps.toLong(), nanoTime())
         update { it.copy(timing = stats.snapshot(), scene = it.scene?.copy(simTime = report.simTime, dt = report.dt)) }
         return report
@@ -189,7 +200,7 @@ class SimulationSession(
     /** Builds [selection]'s scene; on failure keeps the old one and fails. Returns whether it was built. */
     private fun rebuild(selection: Selection): Boolean {
         val sim = try {
-            Simulation(selection.toSceneConfig())
+            Simulation(selection.toSceneConfig().copy(frameTime = FramePacer.SUB_FRAME))
         } catch (e: HookeException) {
             fail(ScreenError.of(e))
             return false
@@ -197,6 +208,8 @@ class SimulationSession(
         simulation?.close()
         simulation = sim
         stats.clear()
+        subFrames = 0
+        pacer.reset()
         update {
             it.copy(selection = selection, phase = Phase.IDLE, error = null, timing = null, scene = sceneInfo(sim), pausedForBackground = false)
         }

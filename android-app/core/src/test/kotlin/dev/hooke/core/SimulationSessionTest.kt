@@ -57,17 +57,22 @@ class SimulationSessionTest {
             assertEquals(60.0, t.fps, 1e-3)
             assertTrue("$t", t.total.mean > 0 && t.force.mean > 0 && t.integrate.mean > 0 && t.stepsPerSecond > 0)
             assertTrue("$t", t.force.mean + t.integrate.mean <= t.total.mean * 1.01)
-            assertEquals(3 / 60.0, s.state.scene!!.simTime, scene.dt / 2 + 1e-9)
+            // Each display frame steps the pacer's sub-frames of 1/600 s.
+            assertTrue("${s.subFrames}", s.subFrames >= 3)
+            assertEquals(s.subFrames * FramePacer.SUB_FRAME, s.state.scene!!.simTime, scene.dt / 2 + 1e-9)
             s.pause()
             assertEquals(Phase.PAUSED, s.state.phase)
             assertNull(s.frame())
             s.start()
+            val before = s.subFrames
             s.frame()
-            assertEquals(4 / 60.0, s.state.scene!!.simTime, scene.dt / 2 + 1e-9)
+            assertTrue(s.subFrames > before)
+            assertEquals(s.subFrames * FramePacer.SUB_FRAME, s.state.scene!!.simTime, scene.dt / 2 + 1e-9)
             s.reset()
             assertEquals(Phase.IDLE, s.state.phase)
             assertNull(s.state.timing)
             assertEquals(0.0, s.state.scene!!.simTime, 0.0)
+            assertEquals(0L, s.subFrames)
             assertEquals(0.0, s.simulation!!.step(0u).simTime, 0.0)
             // The listener heard each change, ending with the one on screen.
             assertEquals(s.state, states.last())
@@ -115,8 +120,8 @@ class SimulationSessionTest {
             assertEquals(e.suggestedDt, s.simulation!!.dt(), 1e-6 * e.suggestedDt) // the library keeps dt in f32
             assertEquals(s.simulation!!.dt(), s.state.scene!!.dt, 0.0)
             assertEquals(0.0, s.state.scene!!.simTime, 0.0)
-            repeat(60) { assertNotNull("frame $it: ${s.state.error}", s.frame()) } // a second stays stable
-            assertEquals(1.0, s.state.scene!!.simTime, e.suggestedDt / 2 + 1e-9)
+            while (s.subFrames < 600) assertNotNull("at ${s.subFrames}: ${s.state.error}", s.frame()) // a second stays stable
+            assertEquals(s.subFrames * FramePacer.SUB_FRAME, s.state.scene!!.simTime, e.suggestedDt / 2 + 1e-9)
         }
     }
 
