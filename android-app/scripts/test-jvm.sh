@@ -47,7 +47,7 @@ rm -rf "$OUT" && mkdir -p "$OUT/resources"
 cp "$PAPER_JSON" "$OUT/resources/"
 DIRS=("$CORE/main/kotlin" "$CORE/test/kotlin")
 # The renderer's driver (and its offscreen tests) once the bindings export Renderer.
-if grep -q '^open class Renderer\b' $(find "$BINDINGS" -name '*.kt'); then
+if grep -rq --include='*.kt' '^open class Renderer\b' "$BINDINGS"; then
     DIRS+=("$CORE/renderer/kotlin" "$CORE/rendererTest/kotlin")
 else
     say "the bindings have no Renderer yet: RendererDriver and its tests left out"

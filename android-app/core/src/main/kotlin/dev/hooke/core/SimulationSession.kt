@@ -9,7 +9,9 @@ import kotlin.math.sqrt
 
 /**
  * The simulation screen without its UI: one [Simulation] built from the pickers' [Selection],
- * the [Transitions] state machine, and the [TimingStats] of the frames it steps.
+ * the [Transitions] state machine, and the [TimingStats] of the frames it steps. The
+ * simulation's frame time is [FramePacer.SUB_FRAME]; each display frame ([frame]) steps as
+ * many sub-frames as the [pacer] allows.
  *
  * Confined to one thread (the app's stepping thread): the UI posts each call there, so a long
  * step never blocks it; [state] is an immutable value that any thread may read, and [listener]
