@@ -1036,11 +1036,9 @@ impl Renderer {
         let Some(window) = &self.window else { return Ok(None) };
         let frame = match window.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t) => t,
-            wgpu::CurrentSurfaceTexture::Suboptimal(t) => {
-                // Draw this one; the next frame gets a fresh configuration.
-                window.surface.configure(self.gpu.device(), &window.config);
-                t
-            }
+            // Still presentable: draw it. (Android reports this for every frame whose
+            // rotation differs from the surface's; reconfiguring each frame would not help.)
+            wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
             wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
                 window.surface.configure(self.gpu.device(), &window.config);
                 return Ok(None);
