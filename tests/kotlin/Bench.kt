@@ -93,9 +93,9 @@ fun main() {
                     overhead += w - rust
                 }
                 println(("bench: app frame (step(1) + report + renderOffscreen 320x240), cloth 50x50 on %s, report_energy=%s: " +
-                    "median %.0f us from Kotlin, %.0f us inside Rust (ratio %.3f); FFI overhead median %.1f us, p90 %.1f us (budget 50 us)")
+                    "median %.0f us from Kotlin, %.0f us inside Rust (ratio %.3f); FFI overhead median %.1f us, p10 %.1f us, p90 %.1f us (budget 50 us)")
                     .format(backend.name.lowercase(), energy, median(wall), median(inner), median(wall) / median(inner),
-                        median(overhead), percentile(overhead, 0.9)))
+                        median(overhead), percentile(overhead, 0.1), percentile(overhead, 0.9)))
             }
         }
     }
