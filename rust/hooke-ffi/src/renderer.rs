@@ -153,11 +153,14 @@ impl Renderer {
         guarded("render", || {
             let mut inner = self.lock()?;
             let inner = &mut *inner;
+            // Acquire first, outside the simulation's lock: it waits for the display, and
+            // the simulation must stay free to step meanwhile.
+            let Some(target) = inner.renderer.acquire_surface_frame().map_err(gpu_error)? else { return Ok(0.0) };
             simulation.with_frame(|frame| {
                 inner.camera_for(frame.scene);
                 let positions = positions(&inner.renderer, &frame)?;
-                let spent = inner.renderer.render_to_surface(frame.scene, positions).map_err(gpu_error)?;
-                Ok(spent.map_or(0.0, |d| d.as_secs_f64() * 1e3))
+                let spent = inner.renderer.present(target, frame.scene, positions).map_err(gpu_error)?;
+                Ok(spent.as_secs_f64() * 1e3)
             })
         })
     }

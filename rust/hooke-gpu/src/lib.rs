@@ -47,5 +47,5 @@ pub use context::{ADAPTER_ENV, AdapterSummary, Gpu, GpuOptions};
 pub use error::{GpuError, Result};
 pub use hybrid::{ErrorSlot, GpuHybrid};
 pub use model::ForceLayout;
-pub use render::{Bounds, OrbitCamera, Positions, Renderer, encode_png};
+pub use render::{Bounds, OrbitCamera, Positions, Renderer, SurfaceFrame, encode_png};
 pub use sim::{Footprint, GpuSimulation, PositionBuffer, SimOptions};

@@ -1020,21 +1020,17 @@ impl Renderer {
         self.window.as_ref().map(|w| (w.config.width, w.config.height))
     }
 
-    /// Draws one frame into the attached surface and presents it. Returns the
-    /// CPU time spent recording, submitting and presenting (after the surface
-    /// texture was acquired: that waits for the display), or `None` when nothing was
-    /// drawn (no surface attached, or the surface was out of date or hidden:
-    /// it is reconfigured and the next frame draws).
+    /// The attached surface's next texture, or `None` when there is nothing
+    /// to draw into (no surface attached, or it is out of date or hidden: it
+    /// is reconfigured and a later frame draws). Blocks until the display
+    /// frees a texture (vsync), so call it before taking any lock a
+    /// simulation's stepping needs.
     ///
     /// # Errors
-    /// `StateShape` when the positions do not match the scene; device errors.
-    pub fn render_to_surface<T: hooke::Real>(
-        &mut self,
-        scene: &Scene<T>,
-        positions: Positions<'_>,
-    ) -> Result<Option<Duration>> {
+    /// `Validation` when wgpu refuses the acquisition.
+    pub fn acquire_surface_frame(&mut self) -> Result<Option<SurfaceFrame>> {
         let Some(window) = &self.window else { return Ok(None) };
-        let frame = match window.surface.get_current_texture() {
+        let texture = match window.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t) => t,
             // Still presentable: draw it. (Android reports this for every frame whose
             // rotation differs from the surface's; reconfiguring each frame would not help.)
@@ -1048,17 +1044,61 @@ impl Renderer {
                 return Err(GpuError::Validation("acquiring the surface texture".into()));
             }
         };
-        // Timed from here: acquiring the texture waits for the display (vsync), which is not work.
+        let c = &window.config;
+        Ok(Some(SurfaceFrame { texture, format: c.format, width: c.width, height: c.height }))
+    }
+
+    /// Draws `scene` at `positions` into an acquired surface texture and
+    /// presents it. Returns the CPU time spent recording, submitting and presenting.
+    ///
+    /// # Errors
+    /// `StateShape` when the positions do not match the scene; device errors.
+    pub fn present<T: hooke::Real>(
+        &mut self,
+        frame: SurfaceFrame,
+        scene: &Scene<T>,
+        positions: Positions<'_>,
+    ) -> Result<Duration> {
         let start = Instant::now();
-        let (format, width, height) = (window.config.format, window.config.width, window.config.height);
-        let view = frame.texture.create_view(&Default::default());
+        let view = frame.texture.texture.create_view(&Default::default());
         let mut enc =
             self.gpu.device().create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("surface frame") });
-        self.record(&mut enc, &view, format, width, height, scene, positions)?;
+        self.record(&mut enc, &view, frame.format, frame.width, frame.height, scene, positions)?;
         self.gpu.queue().submit([enc.finish()]);
-        self.gpu.queue().present(frame);
+        self.gpu.queue().present(frame.texture);
         self.gpu.check()?;
-        Ok(Some(start.elapsed()))
+        Ok(start.elapsed())
+    }
+
+    /// [`Renderer::acquire_surface_frame`] then [`Renderer::present`]: the
+    /// CPU time of the frame after the texture was acquired (acquiring waits
+    /// for the display), or `None` when nothing was drawn.
+    ///
+    /// # Errors
+    /// As the two.
+    pub fn render_to_surface<T: hooke::Real>(
+        &mut self,
+        scene: &Scene<T>,
+        positions: Positions<'_>,
+    ) -> Result<Option<Duration>> {
+        match self.acquire_surface_frame()? {
+            Some(frame) => self.present(frame, scene, positions).map(Some),
+            None => Ok(None),
+        }
+    }
+}
+
+/// A surface texture to draw the next frame into ([`Renderer::acquire_surface_frame`]).
+pub struct SurfaceFrame {
+    texture: wgpu::SurfaceTexture,
+    format: wgpu::TextureFormat,
+    width: u32,
+    height: u32,
+}
+
+impl std::fmt::Debug for SurfaceFrame {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SurfaceFrame").field("format", &self.format).field("size", &(self.width, self.height)).finish()
     }
 }
 
