@@ -10,7 +10,7 @@
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use hooke::{Backend, Cpu, Model, PhaseTimes, Vec3s};
+use hooke::{ActiveSet, Backend, Cpu, Model, PhaseTimes, Vec3s, Work};
 
 use crate::context::Gpu;
 use crate::error::{GpuError, Result};
@@ -167,6 +167,7 @@ impl GpuHybrid {
     fn try_eval(
         &mut self,
         model: &Model<f32>,
+        active: &ActiveSet,
         x: &Vec3s<f32>,
         v: &Vec3s<f32>,
         update: &hooke::backend::Update<f32>,
@@ -208,7 +209,7 @@ impl GpuHybrid {
                 }
             };
             let start = Instant::now();
-            cpu.pass(n, &|block| {
+            cpu.pass(active.nodes(), &|block| {
                 let r = block.range();
                 let comps = [&a[r.clone()], &a[s + r.start..s + r.end], &a[2 * s + r.start..2 * s + r.end]];
                 update(block, comps);
@@ -228,9 +229,20 @@ impl Backend<f32> for GpuHybrid {
         self.cpu_threads()
     }
 
-    fn eval(&mut self, model: &Model<f32>, x: &Vec3s<f32>, v: &Vec3s<f32>, update: &hooke::backend::Update<f32>) {
+    fn eval(
+        &mut self,
+        model: &Model<f32>,
+        active: &ActiveSet,
+        x: &Vec3s<f32>,
+        v: &Vec3s<f32>,
+        update: &hooke::backend::Update<f32>,
+    ) {
+        if active.is_empty() {
+            self.times.evals += 1;
+            return;
+        }
         let start = Instant::now();
-        let integrate = match self.try_eval(model, x, v, update) {
+        let integrate = match self.try_eval(model, active, x, v, update) {
             Ok(t) => t,
             Err(e) => {
                 log::error!("gpu-hybrid: {e}");
@@ -240,21 +252,27 @@ impl Backend<f32> for GpuHybrid {
                 let n = model.node_count();
                 let nan = vec![f32::NAN; n];
                 let start = Instant::now();
-                self.cpu.pass(n, &|block| {
+                self.cpu.pass(active.nodes(), &|block| {
                     let r = block.range();
                     update(block, [&nan[r.clone()], &nan[r.clone()], &nan[r]]);
                 });
                 start.elapsed()
             }
         };
-        // The pass timed itself as integration in the CPU backend's counters; drop those.
-        let _ = self.cpu.take_times();
+        // The pass timed itself as integration in the CPU backend's counters; keep only its floor tests.
+        let contacts = self.cpu.take_times().work.collision_tests;
         let total = start.elapsed();
-        self.times.add(PhaseTimes { force: total.saturating_sub(integrate), integrate, evals: 1 });
+        let work = Work {
+            // The device evaluates every spring (the paper's split keeps no active set on the GPU).
+            springs_evaluated: model.spring_count() as u64,
+            nodes_integrated: active.node_count() as u64,
+            collision_tests: contacts,
+        };
+        self.times.add(PhaseTimes { force: total.saturating_sub(integrate), integrate, evals: 1, work });
     }
 
-    fn pass(&mut self, n: usize, f: &hooke::backend::Pass) {
-        self.cpu.pass(n, f);
+    fn pass(&mut self, ranges: &[std::ops::Range<usize>], f: &hooke::backend::Pass) {
+        self.cpu.pass(ranges, f);
         let t = self.cpu.take_times();
         self.times.add(t);
     }

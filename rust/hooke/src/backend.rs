@@ -7,9 +7,10 @@
 
 use std::marker::PhantomData;
 use std::ops::Range;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 
-use crate::{Model, Real, Vec3s};
+use crate::{ActiveSet, Model, Real, Vec3s};
 
 /// A contiguous range of nodes handed to an update.
 ///
@@ -18,12 +19,24 @@ use crate::{Model, Real, Vec3s};
 #[derive(Debug)]
 pub struct Block {
     range: Range<usize>,
+    contact_tests: u64,
 }
 
 impl Block {
     /// Only backends make blocks, each node once per call.
     pub(crate) fn new(range: Range<usize>) -> Self {
-        Self { range }
+        Self { range, contact_tests: 0 }
+    }
+
+    /// Records node-collider tests the update made on this block (the
+    /// backend adds them to its [`Work`] once the update returns).
+    pub fn add_contact_tests(&mut self, tests: u64) {
+        self.contact_tests += tests;
+    }
+
+    /// Node-collider tests recorded so far.
+    pub fn contact_tests(&self) -> u64 {
+        self.contact_tests
     }
 
     /// The nodes of this block.
@@ -87,7 +100,26 @@ pub type Update<'a, T> = dyn Fn(&mut Block, [&[T]; 3]) + Sync + 'a;
 /// An element-wise pass over blocks, with no force evaluation.
 pub type Pass<'a> = dyn Fn(&mut Block) + Sync + 'a;
 
-/// Time spent in each phase since the last `take`.
+/// Work done, counted where it is done, so what a scene skips shows as numbers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Work {
+    /// Spring force evaluations (a layout that evaluates a spring from both ends counts it twice).
+    pub springs_evaluated: u64,
+    /// Nodes handed to integrator updates by force evaluations.
+    pub nodes_integrated: u64,
+    /// Node-collider tests made by the updates.
+    pub collision_tests: u64,
+}
+
+impl Work {
+    pub fn add(&mut self, other: Work) {
+        self.springs_evaluated += other.springs_evaluated;
+        self.nodes_integrated += other.nodes_integrated;
+        self.collision_tests += other.collision_tests;
+    }
+}
+
+/// Time spent in each phase, and the work done, since the last `take`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PhaseTimes {
     /// Spring forces and accelerations.
@@ -96,6 +128,7 @@ pub struct PhaseTimes {
     pub integrate: Duration,
     /// Force evaluations.
     pub evals: u64,
+    pub work: Work,
 }
 
 impl PhaseTimes {
@@ -103,6 +136,64 @@ impl PhaseTimes {
         self.force += other.force;
         self.integrate += other.integrate;
         self.evals += other.evals;
+        self.work.add(other.work);
+    }
+}
+
+/// Work and update time counted by one task, added to a [`SharedTally`] once at its end.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Tally {
+    pub update_ns: u64,
+    pub work: Work,
+}
+
+impl Tally {
+    /// Hands the active nodes of `range` to `update`, `acc` holding their
+    /// accelerations from `range.start` on, and counts what was done.
+    pub(crate) fn hand_over<T>(&mut self, update: &Update<T>, active: &ActiveSet, range: Range<usize>, acc: [&[T]; 3]) {
+        let t = std::time::Instant::now();
+        for sub in active.nodes_within(range.clone()) {
+            let off = sub.start - range.start;
+            let len = sub.len();
+            let mut block = Block::new(sub);
+            update(&mut block, acc.map(|c| &c[off..off + len]));
+            self.work.nodes_integrated += len as u64;
+            self.work.collision_tests += block.contact_tests();
+        }
+        self.update_ns += t.elapsed().as_nanos() as u64;
+    }
+}
+
+/// Tallies of the tasks of one call, added from any thread.
+#[derive(Debug, Default)]
+pub(crate) struct SharedTally {
+    update_ns: AtomicU64,
+    springs: AtomicU64,
+    nodes: AtomicU64,
+    contacts: AtomicU64,
+}
+
+impl SharedTally {
+    pub(crate) fn add(&self, t: &Tally) {
+        self.update_ns.fetch_add(t.update_ns, Ordering::Relaxed);
+        self.springs.fetch_add(t.work.springs_evaluated, Ordering::Relaxed);
+        self.nodes.fetch_add(t.work.nodes_integrated, Ordering::Relaxed);
+        self.contacts.fetch_add(t.work.collision_tests, Ordering::Relaxed);
+    }
+
+    pub(crate) fn add_springs(&self, springs: u64) {
+        self.springs.fetch_add(springs, Ordering::Relaxed);
+    }
+
+    pub(crate) fn total(&self) -> Tally {
+        Tally {
+            update_ns: self.update_ns.load(Ordering::Relaxed),
+            work: Work {
+                springs_evaluated: self.springs.load(Ordering::Relaxed),
+                nodes_integrated: self.nodes.load(Ordering::Relaxed),
+                collision_tests: self.contacts.load(Ordering::Relaxed),
+            },
+        }
     }
 }
 
@@ -114,13 +205,13 @@ pub trait Backend<T: Real>: Send {
     /// Worker threads used (1 for serial).
     fn threads(&self) -> usize;
 
-    /// Evaluates accelerations at `(x, v)` and calls `update` once per node block.
-    ///
-    /// Every node is in exactly one block; pinned nodes get zero acceleration.
-    fn eval(&mut self, model: &Model<T>, x: &Vec3s<T>, v: &Vec3s<T>, update: &Update<T>);
+    /// Evaluates accelerations at `(x, v)` for the nodes of `active` and calls
+    /// `update` once per block of them; each active node is in exactly one
+    /// block, other nodes in none (their state stays as it is).
+    fn eval(&mut self, model: &Model<T>, active: &ActiveSet, x: &Vec3s<T>, v: &Vec3s<T>, update: &Update<T>);
 
-    /// Calls `f` once per block of `0..n`.
-    fn pass(&mut self, n: usize, f: &Pass);
+    /// Calls `f` once per block of `ranges` (sorted, disjoint: node or spring indices).
+    fn pass(&mut self, ranges: &[Range<usize>], f: &Pass);
 
     /// Phase times accumulated since the last call, and resets them.
     fn take_times(&mut self) -> PhaseTimes;

@@ -1,15 +1,16 @@
 //! The CPU backends: `serial` (the calling thread) and `threads` (a rayon pool).
 
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::ops::Range;
 use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
 
-use crate::backend::{Backend, Block, Pass, PhaseTimes, Update};
+use crate::active::Chunks;
+use crate::backend::{Backend, Block, Pass, PhaseTimes, SharedTally, Update, Work};
 use crate::force::list::{ListEval, ListMode};
 use crate::force::stencil::Stencil;
 use crate::model::{SpringList, Springs};
-use crate::{Model, Real, Vec3s};
+use crate::{ActiveSet, Model, Real, Vec3s};
 
 /// How a set of independent tasks is run.
 pub(crate) enum Exec {
@@ -164,14 +165,19 @@ impl<T: Real> Backend<T> for Cpu<T> {
         self.exec.workers()
     }
 
-    fn eval(&mut self, model: &Model<T>, x: &Vec3s<T>, v: &Vec3s<T>, update: &Update<T>) {
+    fn eval(&mut self, model: &Model<T>, active: &ActiveSet, x: &Vec3s<T>, v: &Vec3s<T>, update: &Update<T>) {
+        if active.is_empty() {
+            // Everything asleep or pinned: no force is needed.
+            self.times.evals += 1;
+            return;
+        }
         let start = Instant::now();
-        let update_ns = AtomicU64::new(0);
+        let tally = SharedTally::default();
         // A forced stencil on a list model is refused when the backend is chosen; fall back here.
         let layout = self.layout_for(model).unwrap_or(Layout::Pairs);
         match (&model.springs, layout) {
             (Springs::Grid(g), Layout::Stencil) => {
-                self.stencil.eval(&self.exec, model, g, x, v, update, &update_ns, self.min_parallel)
+                self.stencil.eval(&self.exec, model, g, active, x, v, update, &tally, self.min_parallel)
             }
             (springs, layout) => {
                 let mode = match layout {
@@ -188,19 +194,25 @@ impl<T: Real> Backend<T> for Cpu<T> {
                         &self.grid_list.as_ref().expect("just set").1
                     }
                 };
-                self.list.eval(&self.exec, mode, model, list, x, v, update, &update_ns, self.min_parallel)
+                self.list.eval(&self.exec, mode, model, list, active, x, v, update, &tally, self.min_parallel)
             }
         }
         let total = start.elapsed();
+        let t = tally.total();
         // Updates ran on every worker at once; count their wall share.
-        let integrate = Duration::from_nanos(update_ns.load(Ordering::Relaxed) / self.exec.workers() as u64).min(total);
-        self.times.add(PhaseTimes { force: total - integrate, integrate, evals: 1 });
+        let integrate = Duration::from_nanos(t.update_ns / self.exec.workers() as u64).min(total);
+        self.times.add(PhaseTimes { force: total - integrate, integrate, evals: 1, work: t.work });
     }
 
-    fn pass(&mut self, n: usize, f: &Pass) {
+    fn pass(&mut self, ranges: &[Range<usize>], f: &Pass) {
         let start = Instant::now();
-        run_pass(&self.exec, n, f, self.min_parallel);
-        self.times.add(PhaseTimes { force: Duration::ZERO, integrate: start.elapsed(), evals: 0 });
+        let contacts = run_pass(&self.exec, ranges, f, self.min_parallel);
+        self.times.add(PhaseTimes {
+            force: Duration::ZERO,
+            integrate: start.elapsed(),
+            evals: 0,
+            work: Work { collision_tests: contacts, ..Work::default() },
+        });
     }
 
     fn take_times(&mut self) -> PhaseTimes {
@@ -211,9 +223,19 @@ impl<T: Real> Backend<T> for Cpu<T> {
 /// Nodes per block of an element-wise pass.
 const PASS_BLOCK: usize = 8192;
 
-/// Calls `f` on blocks covering `0..n`, in parallel where worth it.
-pub(crate) fn run_pass(exec: &Exec, n: usize, f: &Pass, min_parallel: usize) {
-    let blocks = n.div_ceil(PASS_BLOCK);
-    let go = |b: usize| f(&mut Block::new(b * PASS_BLOCK..((b + 1) * PASS_BLOCK).min(n)));
-    if n < min_parallel { (0..blocks).for_each(go) } else { exec.run(blocks, &go) }
+/// Calls `f` on blocks covering `ranges`, in parallel where worth it;
+/// returns the contact tests the blocks recorded.
+pub(crate) fn run_pass(exec: &Exec, ranges: &[Range<usize>], f: &Pass, min_parallel: usize) -> u64 {
+    let chunks = Chunks::new(ranges, PASS_BLOCK);
+    let contacts = std::sync::atomic::AtomicU64::new(0);
+    let go = |b: usize| {
+        let mut block = Block::new(chunks.get(b));
+        f(&mut block);
+        if block.contact_tests() > 0 {
+            contacts.fetch_add(block.contact_tests(), std::sync::atomic::Ordering::Relaxed);
+        }
+    };
+    let n: usize = ranges.iter().map(|r| r.len()).sum();
+    if n < min_parallel { (0..chunks.count()).for_each(go) } else { exec.run(chunks.count(), &go) }
+    contacts.into_inner()
 }

@@ -10,6 +10,7 @@
 //! assert!(sim.state().pos.sum_f64()[1] < 0.0); // it falls
 //! ```
 
+pub mod active;
 pub mod backend;
 pub mod cpu;
 pub mod energy;
@@ -26,14 +27,15 @@ pub mod state;
 pub mod study;
 mod vec3s;
 
-pub use backend::{Backend, Block, Out, PhaseTimes};
+pub use active::ActiveSet;
+pub use backend::{Backend, Block, Out, PhaseTimes, Work};
 pub use cpu::{BackendError, Cpu, Layout};
 pub use integrator::{ImplicitEuler, Integrator, IntegratorKind};
 pub use model::{Model, Springs};
 pub use mutex::PaperMutex;
 pub use real::Real;
-pub use scene::{ClothSpec, DropSpec, Scene, SceneError, TetMaterial, TetSpec};
-pub use sim::{SimError, Simulation, TimeStep};
+pub use scene::{ClothSpec, Contact, DropSpec, Scene, SceneError, TetMaterial, TetSpec};
+pub use sim::{SimError, Simulation, SleepPolicy, TimeStep};
 pub use simd::SimdLevel;
 pub use state::State;
 pub use vec3s::Vec3s;

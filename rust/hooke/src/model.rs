@@ -19,6 +19,10 @@ pub struct Model<T> {
     pub springs: Springs<T>,
     /// Floor plane `y = height`, if the scene has one.
     pub floor: Option<Floor<T>>,
+    /// The nodes that can touch a collider, sorted: each tet body's surface
+    /// (interior nodes cannot reach the floor before the surface does). `None`:
+    /// every node (a cloth is all surface).
+    pub surface_nodes: Option<Vec<u32>>,
     /// Gravity in m/s², applied to every free node.
     pub gravity: [T; 3],
     /// Linear air drag in 1/s: velocities decay as `v *= exp(-drag * dt)`. Default 0.
@@ -29,11 +33,13 @@ pub struct Model<T> {
     pub version: u64,
 }
 
-/// One body: a contiguous range of nodes.
+/// One body: a contiguous range of nodes and of the springs between them
+/// (for a grid, every spring of the grid).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Body {
     pub name: String,
     pub nodes: Range<usize>,
+    pub springs: Range<usize>,
 }
 
 /// The floor collider: a horizontal plane.
@@ -282,6 +288,7 @@ impl<T: Real> Model<T> {
                 restitution: c(f.restitution),
                 friction: c(f.friction),
             }),
+            surface_nodes: self.surface_nodes.clone(),
             gravity: self.gravity.map(c),
             drag: c(self.drag),
             bodies: self.bodies.clone(),

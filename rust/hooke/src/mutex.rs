@@ -8,11 +8,14 @@
 use std::sync::Mutex;
 use std::time::Instant;
 
-use crate::backend::{Backend, Pass, PhaseTimes, Update};
+use std::ops::Range;
+
+use crate::active::Chunks;
+use crate::backend::{Backend, Pass, PhaseTimes, SharedTally, Tally, Update, Work};
 use crate::cpu::{Exec, run_pass};
 use crate::force::{BLOCK_NODES, set_accel, spring_force};
 use crate::model::{SpringList, Springs};
-use crate::{Model, Real, Vec3s, backend::Block, cpu::BackendError};
+use crate::{ActiveSet, Model, Real, Vec3s, cpu::BackendError};
 
 /// The `paper-mutex` backend.
 pub struct PaperMutex<T> {
@@ -53,7 +56,7 @@ impl<T: Real> Backend<T> for PaperMutex<T> {
         self.exec.workers()
     }
 
-    fn eval(&mut self, model: &Model<T>, x: &Vec3s<T>, v: &Vec3s<T>, update: &Update<T>) {
+    fn eval(&mut self, model: &Model<T>, active: &ActiveSet, x: &Vec3s<T>, v: &Vec3s<T>, update: &Update<T>) {
         let start = Instant::now();
         let n = model.node_count();
         if self.force.len() != n {
@@ -77,7 +80,7 @@ impl<T: Real> Backend<T> for PaperMutex<T> {
                 let (p, q) = (list.a[s] as usize, list.b[s] as usize);
                 let d = [x.x[q] - x.x[p], x.y[q] - x.y[p], x.z[q] - x.z[p]];
                 let dv = [v.x[q] - v.x[p], v.y[q] - v.y[p], v.z[q] - v.z[p]];
-                let f = spring_force(d, dv, list.k[s], list.rest[s], list.c[s]);
+                let f = spring_force::<T, true>(d, dv, list.k[s], list.rest[s], list.c[s]);
                 {
                     let mut fa = force[p].lock().unwrap_or_else(|e| e.into_inner());
                     (0..3).for_each(|c| fa[c] += f[c]);
@@ -92,25 +95,33 @@ impl<T: Real> Backend<T> for PaperMutex<T> {
         while self.acc.len() < groups {
             self.acc.push(Mutex::new(Vec3s::zeros(BLOCK_NODES)));
         }
-        let (g, acc, blocks) = (model.gravity, &self.acc, n.div_ceil(BLOCK_NODES));
+        let (g, acc, blocks) = (model.gravity, &self.acc, Chunks::new(active.nodes(), BLOCK_NODES));
+        let tally = SharedTally::default();
         self.exec.run(groups, &|t| {
             let mut a = acc[t].lock().unwrap_or_else(|e| e.into_inner());
-            for b in (t..blocks).step_by(groups) {
-                let r = b * BLOCK_NODES..((b + 1) * BLOCK_NODES).min(n);
+            let mut tl = Tally::default();
+            for b in (t..blocks.count()).step_by(groups) {
+                let r = blocks.get(b);
                 for (l, i) in r.clone().enumerate() {
                     let f = *force[i].lock().unwrap_or_else(|e| e.into_inner());
-                    set_accel(&mut a, l, model.node_inv_mass[i], f, g);
+                    set_accel::<T, true>(&mut a, l, model.node_inv_mass[i], f, g);
                 }
-                update(&mut Block::new(r.clone()), a.range(0..r.len()));
+                let len = r.len();
+                tl.hand_over(update, active, r, a.range(0..len));
             }
+            tally.add(&tl);
         });
-        self.times.add(PhaseTimes { force: force_done, integrate: t.elapsed(), evals: 1 });
+        // The paper's method evaluates every spring, asleep or not.
+        let mut work = tally.total().work;
+        work.springs_evaluated = list.len() as u64;
+        self.times.add(PhaseTimes { force: force_done, integrate: t.elapsed(), evals: 1, work });
     }
 
-    fn pass(&mut self, n: usize, f: &Pass) {
+    fn pass(&mut self, ranges: &[Range<usize>], f: &Pass) {
         let start = Instant::now();
-        run_pass(&self.exec, n, f, 0);
-        self.times.add(PhaseTimes { force: Default::default(), integrate: start.elapsed(), evals: 0 });
+        let contacts = run_pass(&self.exec, ranges, f, 0);
+        let work = Work { collision_tests: contacts, ..Work::default() };
+        self.times.add(PhaseTimes { force: Default::default(), integrate: start.elapsed(), evals: 0, work });
     }
 
     fn take_times(&mut self) -> PhaseTimes {

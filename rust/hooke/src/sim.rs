@@ -2,6 +2,7 @@
 
 use std::sync::OnceLock;
 
+use crate::active::ActiveSet;
 use crate::backend::{Backend, PhaseTimes};
 use crate::integrator::{Integrator, IntegratorKind};
 use crate::scene::Scene;
@@ -86,12 +87,13 @@ impl Guard {
         RUNAWAY_FACTOR * RUNAWAY_FACTOR * 2.0 * energy / self.min_mass
     }
 
-    /// Whether the state has run away (any speed past the ceiling, or NaN).
-    fn runaway<T: Real>(&self, s: &State<T>) -> bool {
+    /// Whether the nodes `active` of the state have run away (any speed past
+    /// the ceiling, or NaN); other nodes are pinned or asleep.
+    fn runaway<T: Real>(&self, s: &State<T>, active: &ActiveSet) -> bool {
         let limit = self.speed_limit_sq(s.time);
         let (x, y, z) = (&s.vel.x, &s.vel.y, &s.vel.z);
         let mut worst = 0.0f64;
-        for i in 0..x.len() {
+        for i in active.nodes().iter().flat_map(|r| r.clone()) {
             let v2 = (x[i] * x[i] + y[i] * y[i] + z[i] * z[i]).to_f64();
             if v2.is_nan() {
                 return true;
@@ -107,6 +109,34 @@ impl Guard {
     }
 }
 
+/// When a body falls asleep: its RMS node speed (mass-weighted, so a few
+/// nodes jittering on the floor do not keep it awake) below `speed` for `hold` seconds.
+/// A sleeping body is left out of every step (no springs, no updates, no
+/// floor tests) until a parameter change, a poke or a reset wakes it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SleepPolicy {
+    /// RMS speed below which a body counts as still, m/s.
+    pub speed: f64,
+    /// How long a body must stay still before it sleeps, s.
+    pub hold: f64,
+}
+
+impl Default for SleepPolicy {
+    /// 1 cm/s held for 0.5 s: a resting soft body's remaining vibration is
+    /// below it within seconds (README, "Skips") and under a millimetre in amplitude.
+    fn default() -> Self {
+        Self { speed: 0.01, hold: 0.5 }
+    }
+}
+
+/// A body's rest bookkeeping.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Rest {
+    /// Seconds all its nodes have been slower than the policy's speed.
+    still: f64,
+    asleep: bool,
+}
+
 /// Steps a scene with a chosen integrator and backend, double-buffering the state.
 pub struct Simulation<T: Real> {
     scene: Scene<T>,
@@ -119,6 +149,15 @@ pub struct Simulation<T: Real> {
     /// The scene's stiffest mode, computed on first need (auto dt, a blow-up).
     spectrum: OnceLock<Spectrum>,
     guard: Guard,
+    /// The nodes and springs steps work on (awake bodies, pinned nodes left out).
+    active: ActiveSet,
+    /// Whether the other state buffer holds the current one's values at the
+    /// nodes steps leave out (they are copied over once after any change).
+    synced: bool,
+    sleep: Option<SleepPolicy>,
+    rest: Vec<Rest>,
+    /// Steps since bodies were last checked for sleep.
+    unchecked_steps: u64,
 }
 
 impl<T: Real> Simulation<T> {
@@ -145,8 +184,15 @@ impl<T: Real> Simulation<T> {
     ) -> Result<Self, SimError> {
         let initial = scene.initial.clone();
         let guard = Guard::new(&scene.model, &initial);
+        let active = ActiveSet::all(&scene.model);
+        let rest = vec![Rest::default(); scene.model.bodies.len()];
         let mut sim = Self {
             states: [initial, State::default()],
+            active,
+            synced: false,
+            sleep: Some(SleepPolicy::default()),
+            rest,
+            unchecked_steps: 0,
             scene,
             cur: 0,
             integrator: integrator.make(),
@@ -244,8 +290,117 @@ impl<T: Real> Simulation<T> {
     pub fn step(&mut self) {
         let (a, b) = self.states.split_at_mut(1);
         let (s_in, s_out) = if self.cur == 0 { (&a[0], &mut b[0]) } else { (&b[0], &mut a[0]) };
-        self.integrator.step(&self.scene.model, &mut *self.backend, s_in, s_out, self.dt);
+        if !self.synced {
+            s_out.copy_from(s_in);
+            self.synced = true;
+        }
+        self.integrator.step(&self.scene.model, &self.active, &mut *self.backend, s_in, s_out, self.dt);
         self.cur ^= 1;
+        if self.sleep.is_some() {
+            self.unchecked_steps += 1;
+            if self.unchecked_steps >= self.steps_per_check() {
+                self.update_sleep();
+            }
+        }
+    }
+
+    /// Puts bodies that have been still long enough to sleep (one pass over
+    /// the awake bodies' velocities, once per frame's worth of steps).
+    fn update_sleep(&mut self) {
+        let Some(policy) = self.sleep else { return };
+        let elapsed = self.unchecked_steps as f64 * self.dt();
+        self.unchecked_steps = 0;
+        let limit = policy.speed * policy.speed;
+        let model = &self.scene.model;
+        let s = &mut self.states[self.cur];
+        let mut changed = false;
+        for (body, rest) in model.bodies.iter().zip(&mut self.rest) {
+            if rest.asleep {
+                continue;
+            }
+            let (mut mv2, mut mass) = (0.0, 0.0);
+            for i in body.nodes.clone() {
+                if model.node_inv_mass[i] > T::ZERO {
+                    let v = s.vel.get_t(i);
+                    mv2 += model.node_mass[i] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).to_f64();
+                    mass += model.node_mass[i];
+                }
+            }
+            // NaN never counts as still.
+            let still = mv2 < limit * mass;
+            rest.still = if still { rest.still + elapsed } else { 0.0 };
+            if rest.still >= policy.hold {
+                rest.asleep = true;
+                changed = true;
+                for c in s.vel.components_mut() {
+                    c[body.nodes.clone()].fill(T::ZERO);
+                }
+                log::debug!("{} sleeps at t = {:.3} s", body.name, s.time);
+            }
+        }
+        if changed {
+            self.active_changed();
+        }
+    }
+
+    /// After bodies fell asleep or woke: the new active set, and the other
+    /// buffer to be brought in line before the next step.
+    fn active_changed(&mut self) {
+        let rest = &self.rest;
+        self.active = ActiveSet::new(&self.scene.model, |b| !rest[b].asleep);
+        self.synced = false;
+        self.states[self.cur].accel_valid = false;
+    }
+
+    /// Wakes every body (after a parameter change or a reset).
+    fn wake_all(&mut self) {
+        let was_asleep = self.rest.iter().any(|r| r.asleep);
+        self.rest = vec![Rest::default(); self.scene.model.bodies.len()];
+        self.unchecked_steps = 0;
+        if was_asleep || self.active.node_count() != ActiveSet::all(&self.scene.model).node_count() {
+            self.active_changed();
+        }
+        self.synced = false;
+    }
+
+    /// Wakes the bodies holding any of `nodes` (sorted).
+    fn wake_nodes(&mut self, nodes: impl Iterator<Item = usize>) {
+        let bodies = &self.scene.model.bodies;
+        let mut changed = false;
+        for i in nodes {
+            let b = bodies.partition_point(|body| body.nodes.end <= i);
+            if let Some(rest) = self.rest.get_mut(b)
+                && bodies[b].nodes.contains(&i)
+            {
+                changed |= rest.asleep;
+                *rest = Rest::default();
+            }
+        }
+        if changed {
+            self.active_changed();
+        }
+    }
+
+    /// Turns sleeping on (with a policy) or off; off wakes every body.
+    pub fn set_sleep(&mut self, policy: Option<SleepPolicy>) {
+        self.sleep = policy;
+        if policy.is_none() {
+            self.wake_all();
+        }
+    }
+
+    pub fn sleep_policy(&self) -> Option<SleepPolicy> {
+        self.sleep
+    }
+
+    /// Bodies asleep now.
+    pub fn sleeping_bodies(&self) -> usize {
+        self.rest.iter().filter(|r| r.asleep).count()
+    }
+
+    /// What steps work on now.
+    pub fn active(&self) -> &ActiveSet {
+        &self.active
     }
 
     /// `steps` steps, checked for blow-up once per frame's worth of steps
@@ -276,7 +431,12 @@ impl<T: Real> Simulation<T> {
     /// `Unstable` with the step, time and a smaller dt to try (from `ω_max`).
     pub fn check(&self) -> Result<(), SimError> {
         let s = self.state();
-        if s.is_finite() && !self.guard.runaway(s) {
+        let finite = self.active.nodes().iter().all(|r| {
+            [&s.pos.x, &s.pos.y, &s.pos.z, &s.vel.x, &s.vel.y, &s.vel.z]
+                .iter()
+                .all(|c| c[r.clone()].iter().all(|v| v.is_finite()))
+        });
+        if finite && !self.guard.runaway(s, &self.active) {
             Ok(())
         } else {
             Err(SimError::Unstable { step: s.step, time: s.time, suggested_dt: self.suggested_dt() })
@@ -317,11 +477,12 @@ impl<T: Real> Simulation<T> {
         self.set_time_step(TimeStep::Fixed(dt))
     }
 
-    /// Back to the initial state.
+    /// Back to the initial state, every body awake.
     pub fn reset(&mut self) {
         self.states[0] = self.scene.initial.clone();
         self.cur = 0;
         self.guard = Guard::new(&self.scene.model, &self.states[0]);
+        self.wake_all();
     }
 
     /// Total energy in joules: kinetic, gravitational and spring potential.
@@ -356,6 +517,9 @@ impl<T: Real> Simulation<T> {
         if self.scene.initial.node_count() == self.states[self.cur].node_count() {
             self.states[self.cur].accel_valid = false;
             self.rebase_runaway_check();
+            self.wake_all();
+            // The new model may pin other nodes: the active set is rebuilt either way.
+            self.active_changed();
         } else {
             self.reset();
         }
@@ -399,6 +563,9 @@ impl<T: Real> Simulation<T> {
             s.vel.set(i, [v[0] + impulse[0] * k, v[1] + impulse[1] * k, v[2] + impulse[2] * k]);
         }
         s.accel_valid = false;
+        // The other buffer must see the new velocities of nodes that were asleep.
+        self.synced = false;
+        self.wake_nodes(touched.iter().map(|&(i, _)| i));
         self.rebase_runaway_check();
         touched.len()
     }

@@ -66,26 +66,26 @@ impl SimdLevel {
 
 /// Defines `$name` dispatching to variants of the `#[inline(always)]` function `$body`.
 macro_rules! multiversion {
-    ($(#[$m:meta])* $vis:vis fn $name:ident<$T:ident: Real>($($arg:ident: $ty:ty),* $(,)?) => $body:ident) => {
+    ($(#[$m:meta])* $vis:vis fn $name:ident<$T:ident: Real $(, const $C:ident: bool)*>($($arg:ident: $ty:ty),* $(,)?) => $body:ident) => {
         $(#[$m])*
         #[allow(clippy::too_many_arguments)]
-        $vis fn $name<$T: Real>($($arg: $ty),*) {
+        $vis fn $name<$T: Real $(, const $C: bool)*>($($arg: $ty),*) {
             #[cfg(target_arch = "x86_64")]
             {
                 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma")]
                 #[allow(clippy::too_many_arguments)]
-                unsafe fn avx512<$T: Real>($($arg: $ty),*) { $body($($arg),*) }
+                unsafe fn avx512<$T: Real $(, const $C: bool)*>($($arg: $ty),*) { $body::<$T $(, $C)*>($($arg),*) }
                 #[target_feature(enable = "avx2,fma")]
                 #[allow(clippy::too_many_arguments)]
-                unsafe fn avx2<$T: Real>($($arg: $ty),*) { $body($($arg),*) }
+                unsafe fn avx2<$T: Real $(, const $C: bool)*>($($arg: $ty),*) { $body::<$T $(, $C)*>($($arg),*) }
                 match $crate::simd::SimdLevel::current() {
                     // SAFETY: the level is only reported when the CPU has these features.
-                    $crate::simd::SimdLevel::Avx512 => return unsafe { avx512($($arg),*) },
-                    $crate::simd::SimdLevel::Avx2 => return unsafe { avx2($($arg),*) },
+                    $crate::simd::SimdLevel::Avx512 => return unsafe { avx512::<$T $(, $C)*>($($arg),*) },
+                    $crate::simd::SimdLevel::Avx2 => return unsafe { avx2::<$T $(, $C)*>($($arg),*) },
                     $crate::simd::SimdLevel::Baseline => {}
                 }
             }
-            $body($($arg),*)
+            $body::<$T $(, $C)*>($($arg),*)
         }
     };
 }

@@ -39,6 +39,16 @@ impl<T: Real> State<T> {
         self.vel.resize(other.node_count());
     }
 
+    /// Makes `self` a copy of `other`, reusing its allocations.
+    pub fn copy_from(&mut self, other: &Self) {
+        for (to, from) in [(&mut self.pos, &other.pos), (&mut self.vel, &other.vel), (&mut self.accel, &other.accel)] {
+            to.x.clone_from(&from.x);
+            to.y.clone_from(&from.y);
+            to.z.clone_from(&from.z);
+        }
+        (self.time, self.step, self.accel_valid) = (other.time, other.step, other.accel_valid);
+    }
+
     /// Converts the scalar type.
     pub fn cast<U: Real>(&self) -> State<U> {
         let c = |v: &Vec3s<T>| Vec3s {

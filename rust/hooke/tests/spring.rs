@@ -12,9 +12,10 @@ fn one_spring(k: f64, m: f64, rest: f64, a: f64) -> Scene<f64> {
         node_mass: vec![m, m],
         springs: Springs::List(list),
         floor: None,
+        surface_nodes: None,
         gravity: [0.0; 3],
         drag: 0.0,
-        bodies: vec![Body { name: "spring".into(), nodes: 0..2 }],
+        bodies: vec![Body { name: "spring".into(), nodes: 0..2, springs: 0..1 }],
         version: Model::<f64>::next_version(),
     };
     let pos = Vec3s::from_f64(&[[0.0, 0.0, 0.0], [rest + a, 0.0, 0.0]]);

@@ -5,6 +5,7 @@ use hooke::model::{Body, SpringList, Springs};
 use hooke::study::stability::{self, StabilityConfig, Verdict};
 use hooke::study::{self, Bound, PowerIteration, Prepared, spectrum};
 use hooke::{
+    ActiveSet,
     Backend, ClothSpec, Cpu, IntegratorKind, Model, PaperMutex, Scene, SimError, Simulation, State, TimeStep, Vec3s,
     energy,
 };
@@ -48,9 +49,10 @@ fn oscillator(w: f64, zeta: f64) -> Model<f64> {
         node_mass: vec![1.0, 1.0],
         springs: Springs::List(list),
         floor: None,
+        surface_nodes: None,
         gravity: [0.0; 3],
         drag: 0.0,
-        bodies: vec![Body { name: "oscillator".into(), nodes: 0..2 }],
+        bodies: vec![Body { name: "oscillator".into(), nodes: 0..2, springs: 0..1 }],
         version: Model::<f64>::next_version(),
     }
 }
@@ -69,8 +71,8 @@ fn step_matrices_match_the_integrators() {
                 for (col, (dx, dv)) in [(amp / w, 0.0), (0.0, amp)].into_iter().enumerate() {
                     let mut s = State::at_rest(Vec3s::from_f64(&[[0.0; 3], [1.0 + dx, 0.0, 0.0]]));
                     s.vel.set(1, [dv, 0.0, 0.0]);
-                    let mut out = State::default();
-                    integ.step(&model, &mut backend, &s, &mut out, y / w);
+                    let mut out = s.clone();
+                    integ.step(&model, &ActiveSet::all(&model), &mut backend, &s, &mut out, y / w);
                     let got = [w * (out.pos.get(1)[0] - 1.0) / amp, out.vel.get(1)[0] / amp];
                     for row in 0..2 {
                         let e = (got[row] - want[row][col]).abs();
@@ -100,8 +102,8 @@ fn verlet_carried_matrix_matches_the_integrator() {
         s.vel.set(1, [dv, 0.0, 0.0]);
         s.accel = Vec3s::from_f64(&[[0.0; 3], [da, 0.0, 0.0]]);
         s.accel_valid = true;
-        let mut out = State::default();
-        integ.step(&model, &mut Cpu::serial(), &s, &mut out, h);
+        let mut out = s.clone();
+        integ.step(&model, &ActiveSet::all(&model), &mut Cpu::serial(), &s, &mut out, h);
         let got = [out.pos.get(1)[0] - 1.0, out.vel.get(1)[0], out.accel.get(1)[0]].map(|g| g / 1e-4);
         for row in 0..3 {
             assert!(

@@ -4,14 +4,13 @@
 //! share a node and threads add into node forces without locks).
 
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::Instant;
 
-use super::{BLOCK_NODES, set_accel, spring_force};
-use crate::backend::{Block, Out, Update};
+use super::{BLOCK_NODES, Terms, set_accel, specialised, spring_force};
+use crate::active::Chunks;
+use crate::backend::{Block, Out, SharedTally, Tally, Update};
 use crate::cpu::Exec;
 use crate::model::{INCIDENCE_B, SpringList};
-use crate::{Model, Real, Vec3s};
+use crate::{ActiveSet, Model, Real, Vec3s};
 
 /// Springs per task in the per-spring pass.
 const SPRING_CHUNK: usize = 16384;
@@ -110,91 +109,119 @@ impl<T: Real> ListEval<T> {
         mode: ListMode,
         model: &Model<T>,
         list: &SpringList<T>,
+        active: &ActiveSet,
         x: &Vec3s<T>,
         v: &Vec3s<T>,
         update: &Update<T>,
-        update_ns: &AtomicU64,
+        tally: &SharedTally,
         min_parallel: usize,
     ) {
-        let n = model.node_count();
-        let serial = n < min_parallel;
-        let run = |tasks: usize, f: &(dyn Fn(usize) + Sync)| {
-            if serial { (0..tasks).for_each(f) } else { exec.run(tasks, f) }
-        };
-        if mode == ListMode::Pairs {
-            self.spring_force.resize(list.len());
-            let out = Out::new(&mut self.spring_force);
-            let chunks = list.len().div_ceil(SPRING_CHUNK);
-            run(chunks, &|t| {
-                let mut block = Block::new(t * SPRING_CHUNK..((t + 1) * SPRING_CHUNK).min(list.len()));
-                let first = block.range().start;
-                let [f] = block.split([&out]);
-                pair_forces(list, x, v, first, f);
-            });
-        }
-        if mode == ListMode::Colored {
-            if self.coloring.version != model.version || self.coloring.order.len() != list.len() {
-                self.coloring = Coloring::new(model.version, n, list);
-            }
-            self.node_force.resize(n);
-            for c in self.node_force.components_mut() {
-                c.fill(T::ZERO);
-            }
-            let f = &mut self.node_force;
-            let shared = SharedForce { ptr: [f.x.as_mut_ptr(), f.y.as_mut_ptr(), f.z.as_mut_ptr()], len: n };
-            let col = &self.coloring;
-            for c in 0..col.offsets.len() - 1 {
-                let springs = &col.order[col.offsets[c]..col.offsets[c + 1]];
-                run(springs.len().div_ceil(SPRING_CHUNK), &|t| {
-                    for &s in &springs[t * SPRING_CHUNK..((t + 1) * SPRING_CHUNK).min(springs.len())] {
-                        let s = s as usize;
-                        let (p, q) = (list.a[s] as usize, list.b[s] as usize);
-                        let d = [x.x[q] - x.x[p], x.y[q] - x.y[p], x.z[q] - x.z[p]];
-                        let dv = [v.x[q] - v.x[p], v.y[q] - v.y[p], v.z[q] - v.z[p]];
-                        let fs = spring_force(d, dv, list.k[s], list.rest[s], list.c[s]);
-                        // SAFETY: within a colour no node is the end of two springs.
-                        unsafe {
-                            shared.add(p, fs, T::ONE);
-                            shared.add(q, fs, -T::ONE);
-                        }
-                    }
-                });
-            }
-        }
-        let blocks = n.div_ceil(BLOCK_NODES);
-        let workers = if serial { 1 } else { exec.workers() };
-        while self.acc.len() < workers.max(1) {
-            self.acc.push(Mutex::new(Vec3s::zeros(BLOCK_NODES)));
-        }
-        let (acc, spring_force, node_force) = (&self.acc, &self.spring_force, &self.node_force);
-        // One task per worker, each taking every `workers`-th block, so scratch is per task.
-        run(workers, &|t| {
-            let mut a = acc[t].lock().unwrap_or_else(|e| e.into_inner());
-            let mut ns = 0u64;
-            for b in (t..blocks).step_by(workers) {
-                let r = b * BLOCK_NODES..((b + 1) * BLOCK_NODES).min(n);
-                let len = r.len();
-                match mode {
-                    ListMode::Pairs => gather_pairs(model, list, spring_force, r.start, len, &mut a),
-                    ListMode::Gather => gather_nodes(model, list, x, v, r.start, len, &mut a),
-                    ListMode::Colored => {
-                        let g = model.gravity;
-                        for (l, i) in r.clone().enumerate() {
-                            set_accel(&mut a, l, model.node_inv_mass[i], node_force.get_t(i), g);
-                        }
-                    }
-                }
-                let time = Instant::now();
-                update(&mut Block::new(r), a.range(0..len));
-                ns += time.elapsed().as_nanos() as u64;
-            }
-            update_ns.fetch_add(ns, Ordering::Relaxed);
-        });
+        let terms = Terms::of(model);
+        specialised!(
+            terms,
+            eval_list::<T>(self, exec, mode, model, list, active, x, v, update, tally, min_parallel)
+        )
     }
 }
 
+/// [`ListEval::eval`] with the dashpot and gravity terms fixed (lists have no bending family).
+#[allow(clippy::too_many_arguments)]
+fn eval_list<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
+    ev: &mut ListEval<T>,
+    exec: &Exec,
+    mode: ListMode,
+    model: &Model<T>,
+    list: &SpringList<T>,
+    active: &ActiveSet,
+    x: &Vec3s<T>,
+    v: &Vec3s<T>,
+    update: &Update<T>,
+    tally: &SharedTally,
+    min_parallel: usize,
+) {
+    let n = model.node_count();
+    let serial = active.node_count() < min_parallel;
+    let run = |tasks: usize, f: &(dyn Fn(usize) + Sync)| {
+        if serial { (0..tasks).for_each(f) } else { exec.run(tasks, f) }
+    };
+    if mode == ListMode::Pairs {
+        // Only the awake bodies' springs: a sleeping body's are never read.
+        ev.spring_force.resize(list.len());
+        let out = Out::new(&mut ev.spring_force);
+        let chunks = Chunks::new(active.springs(), SPRING_CHUNK);
+        run(chunks.count(), &|t| {
+            let mut block = Block::new(chunks.get(t));
+            let first = block.range().start;
+            let [f] = block.split([&out]);
+            pair_forces::<T, DAMP>(list, x, v, first, f);
+        });
+        tally.add_springs(active.spring_count() as u64);
+    }
+    if mode == ListMode::Colored {
+        if ev.coloring.version != model.version || ev.coloring.order.len() != list.len() {
+            ev.coloring = Coloring::new(model.version, n, list);
+        }
+        ev.node_force.resize(n);
+        for c in ev.node_force.components_mut() {
+            c.fill(T::ZERO);
+        }
+        let f = &mut ev.node_force;
+        let shared = SharedForce { ptr: [f.x.as_mut_ptr(), f.y.as_mut_ptr(), f.z.as_mut_ptr()], len: n };
+        let col = &ev.coloring;
+        // Colours mix bodies, so this benchmark layout evaluates every spring.
+        for c in 0..col.offsets.len() - 1 {
+            let springs = &col.order[col.offsets[c]..col.offsets[c + 1]];
+            run(springs.len().div_ceil(SPRING_CHUNK), &|t| {
+                for &s in &springs[t * SPRING_CHUNK..((t + 1) * SPRING_CHUNK).min(springs.len())] {
+                    let s = s as usize;
+                    let (p, q) = (list.a[s] as usize, list.b[s] as usize);
+                    let d = [x.x[q] - x.x[p], x.y[q] - x.y[p], x.z[q] - x.z[p]];
+                    let dv = if DAMP { [v.x[q] - v.x[p], v.y[q] - v.y[p], v.z[q] - v.z[p]] } else { [T::ZERO; 3] };
+                    let fs = spring_force::<T, DAMP>(d, dv, list.k[s], list.rest[s], list.c[s]);
+                    // SAFETY: within a colour no node is the end of two springs.
+                    unsafe {
+                        shared.add(p, fs, T::ONE);
+                        shared.add(q, fs, -T::ONE);
+                    }
+                }
+            });
+        }
+        tally.add_springs(list.len() as u64);
+    }
+    let blocks = Chunks::new(active.nodes(), BLOCK_NODES);
+    let workers = if serial { 1 } else { exec.workers() };
+    while ev.acc.len() < workers.max(1) {
+        ev.acc.push(Mutex::new(Vec3s::zeros(BLOCK_NODES)));
+    }
+    let (acc, spring_force, node_force) = (&ev.acc, &ev.spring_force, &ev.node_force);
+    // One task per worker, each taking every `workers`-th block, so scratch is per task.
+    run(workers, &|t| {
+        let mut a = acc[t].lock().unwrap_or_else(|e| e.into_inner());
+        let mut tl = Tally::default();
+        for b in (t..blocks.count()).step_by(workers) {
+            let r = blocks.get(b);
+            let len = r.len();
+            match mode {
+                ListMode::Pairs => gather_pairs::<T, GRAV>(model, list, spring_force, r.start, len, &mut a),
+                ListMode::Gather => {
+                    let evaluated = gather_nodes::<T, DAMP, GRAV>(model, list, x, v, r.start, len, &mut a);
+                    tl.work.springs_evaluated += evaluated;
+                }
+                ListMode::Colored => {
+                    let g = model.gravity;
+                    for (l, i) in r.clone().enumerate() {
+                        set_accel::<T, GRAV>(&mut a, l, model.node_inv_mass[i], node_force.get_t(i), g);
+                    }
+                }
+            }
+            tl.hand_over(update, active, r, a.range(0..len));
+        }
+        tally.add(&tl);
+    });
+}
+
 /// Force on end `a` of springs `first..first + out.len()`.
-fn pair_forces<T: Real>(list: &SpringList<T>, x: &Vec3s<T>, v: &Vec3s<T>, first: usize, out: [&mut [T]; 3]) {
+fn pair_forces<T: Real, const DAMP: bool>(list: &SpringList<T>, x: &Vec3s<T>, v: &Vec3s<T>, first: usize, out: [&mut [T]; 3]) {
     let [o0, o1, o2] = out;
     let n = o0.len();
     let (o1, o2) = (&mut o1[..n], &mut o2[..n]);
@@ -204,8 +231,8 @@ fn pair_forces<T: Real>(list: &SpringList<T>, x: &Vec3s<T>, v: &Vec3s<T>, first:
     for s in 0..n {
         let (p, q) = (a[s] as usize, b[s] as usize);
         let d = [x.x[q] - x.x[p], x.y[q] - x.y[p], x.z[q] - x.z[p]];
-        let dv = [v.x[q] - v.x[p], v.y[q] - v.y[p], v.z[q] - v.z[p]];
-        let f = spring_force(d, dv, k[s], rest[s], c[s]);
+        let dv = if DAMP { [v.x[q] - v.x[p], v.y[q] - v.y[p], v.z[q] - v.z[p]] } else { [T::ZERO; 3] };
+        let f = spring_force::<T, DAMP>(d, dv, k[s], rest[s], c[s]);
         o0[s] = f[0];
         o1[s] = f[1];
         o2[s] = f[2];
@@ -213,7 +240,7 @@ fn pair_forces<T: Real>(list: &SpringList<T>, x: &Vec3s<T>, v: &Vec3s<T>, first:
 }
 
 /// Accelerations of nodes `first..first + len` from the per-spring forces.
-fn gather_pairs<T: Real>(
+fn gather_pairs<T: Real, const GRAV: bool>(
     model: &Model<T>,
     list: &SpringList<T>,
     sf: &Vec3s<T>,
@@ -233,13 +260,14 @@ fn gather_pairs<T: Real>(
             f[1] += sign * sf.y[s];
             f[2] += sign * sf.z[s];
         }
-        set_accel(a, l, model.node_inv_mass[i], f, g);
+        set_accel::<T, GRAV>(a, l, model.node_inv_mass[i], f, g);
     }
 }
 
-/// Accelerations of nodes `first..first + len`, each spring evaluated from this end.
+/// Accelerations of nodes `first..first + len`, each spring evaluated from this
+/// end; returns the spring evaluations.
 #[allow(clippy::too_many_arguments)]
-fn gather_nodes<T: Real>(
+fn gather_nodes<T: Real, const DAMP: bool, const GRAV: bool>(
     model: &Model<T>,
     list: &SpringList<T>,
     x: &Vec3s<T>,
@@ -247,7 +275,7 @@ fn gather_nodes<T: Real>(
     first: usize,
     len: usize,
     a: &mut Vec3s<T>,
-) {
+) -> u64 {
     let g = model.gravity;
     for l in 0..len {
         let i = first + l;
@@ -258,12 +286,13 @@ fn gather_nodes<T: Real>(
             // Seen from node i: d = x_other - x_i. For end b this is the exact
             // negation of end a's d, so the force is the exact negation too.
             let d = [x.x[o] - x.x[i], x.y[o] - x.y[i], x.z[o] - x.z[i]];
-            let dv = [v.x[o] - v.x[i], v.y[o] - v.y[i], v.z[o] - v.z[i]];
-            let fs = spring_force(d, dv, list.k[s], list.rest[s], list.c[s]);
+            let dv = if DAMP { [v.x[o] - v.x[i], v.y[o] - v.y[i], v.z[o] - v.z[i]] } else { [T::ZERO; 3] };
+            let fs = spring_force::<T, DAMP>(d, dv, list.k[s], list.rest[s], list.c[s]);
             f[0] += fs[0];
             f[1] += fs[1];
             f[2] += fs[2];
         }
-        set_accel(a, l, model.node_inv_mass[i], f, g);
+        set_accel::<T, GRAV>(a, l, model.node_inv_mass[i], f, g);
     }
+    (list.offsets[first + len] - list.offsets[first]) as u64
 }

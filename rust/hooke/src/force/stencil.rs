@@ -9,15 +9,13 @@
 
 use std::ops::Range;
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::Instant;
 
-use super::{BLOCK_NODES, accel, spring_forces_into};
-use crate::backend::{Block, Update};
+use super::{BLOCK_NODES, Terms, accel, specialised, spring_forces_into};
+use crate::backend::{SharedTally, Tally, Update};
 use crate::cpu::Exec;
 use crate::model::GridSprings;
 use crate::simd::multiversion;
-use crate::{Model, Real, Vec3s};
+use crate::{ActiveSet, Model, Real, Vec3s};
 
 /// Bands per worker thread: a few, so a slow core does not hold the others up
 /// (each band recomputes two rows above it, 2·bands/h extra work).
@@ -75,10 +73,11 @@ impl<T: Real> Stencil<T> {
         exec: &Exec,
         model: &Model<T>,
         g: &GridSprings<T>,
+        active: &ActiveSet,
         x: &Vec3s<T>,
         v: &Vec3s<T>,
         update: &Update<T>,
-        update_ns: &AtomicU64,
+        tally: &SharedTally,
         min_parallel: usize,
     ) {
         let n = g.w * g.h;
@@ -87,24 +86,25 @@ impl<T: Real> Stencil<T> {
             self.scratch.push(Mutex::default());
         }
         let block_rows = (BLOCK_NODES / g.w).max(1);
+        let terms = Terms::of(model);
         let scratch = &self.scratch;
         exec.run(bands, &|band| {
             let rows = g.h * band / bands..g.h * (band + 1) / bands;
             let mut s = scratch[band].lock().unwrap_or_else(|e| e.into_inner());
-            let b = Band { model, g, x, v, rows, block_rows, update };
+            let b = Band { model, g, active, x, v, rows, block_rows, update };
             #[cfg(target_arch = "x86_64")]
-            let ns = if super::stencil_avx512::applies::<T>() {
+            let t = if super::stencil_avx512::applies::<T>() {
                 s.fit(g.w, block_rows, 2);
-                super::stencil_avx512::band(&b, &mut s)
+                super::stencil_avx512::band(&b, &mut s, terms)
             } else {
                 s.fit(g.w, block_rows, 1);
-                band_rows(&b, &mut s)
+                band_rows(&b, &mut s, terms)
             };
             #[cfg(not(target_arch = "x86_64"))]
             s.fit(g.w, block_rows, 1);
             #[cfg(not(target_arch = "x86_64"))]
-            let ns = band_rows(&b, &mut s);
-            update_ns.fetch_add(ns, Ordering::Relaxed);
+            let t = band_rows(&b, &mut s, terms);
+            tally.add(&t);
         });
     }
 }
@@ -115,6 +115,7 @@ pub(super) struct Band<'a, T> {
     pub g: &'a GridSprings<T>,
     pub x: &'a Vec3s<T>,
     pub v: &'a Vec3s<T>,
+    pub active: &'a ActiveSet,
     pub rows: Range<usize>,
     /// Rows per block handed to `update`.
     pub block_rows: usize,
@@ -127,15 +128,31 @@ impl<T: Real> Band<'_, T> {
         j + 1 - block_start == self.block_rows || j + 1 == self.rows.end
     }
 
-    /// Hands rows `block_start..=j` (their accelerations first in `acc`) to the
-    /// update; returns the nanoseconds it took.
-    pub(super) fn hand_off(&self, block_start: usize, j: usize, acc: [&[T]; 3]) -> u64 {
+    /// Hands the active nodes of rows `block_start..=j` (their accelerations
+    /// first in `acc`) to the update.
+    pub(super) fn hand_off(&self, block_start: usize, j: usize, acc: [&[T]; 3], tally: &mut Tally) {
         let w = self.g.w;
-        let len = (j + 1 - block_start) * w;
-        let t = Instant::now();
-        let mut block = Block::new(block_start * w..(j + 1) * w);
-        (self.update)(&mut block, acc.map(|c| &c[..len]));
-        t.elapsed().as_nanos() as u64
+        tally.hand_over(self.update, self.active, block_start * w..(j + 1) * w, acc);
+    }
+
+    /// Springs a band evaluates, counting the rows above it that it recomputes.
+    pub(super) fn springs_evaluated(&self, bending: bool) -> u64 {
+        let (w, h) = (self.g.w, self.g.h);
+        let down = |j: usize| if j + 1 < h { w + 2 * (w - 1) } else { 0 };
+        let down_bend = |j: usize| if bending && j + 2 < h { w } else { 0 };
+        let across = (w - 1) + if bending { w.saturating_sub(2) } else { 0 };
+        let r0 = self.rows.start;
+        let mut n = 0;
+        if r0 >= 1 {
+            n += down(r0 - 1) + down_bend(r0 - 1);
+        }
+        if r0 >= 2 {
+            n += down_bend(r0 - 2);
+        }
+        for j in self.rows.clone() {
+            n += across + down(j) + down_bend(j);
+        }
+        n as u64
     }
 }
 
@@ -163,20 +180,25 @@ fn zero<T: Real>(f: &mut Vec3s<T>) {
 }
 
 multiversion! {
-    /// Runs one band of rows, adding the nanoseconds spent in `update` to `ns`.
-    fn band_rows_into<T: Real>(b: &Band<T>, s: &mut RowScratch<T>, ns: &mut u64) => band_body
+    /// Runs one band of rows, counting into `t`.
+    fn band_rows_into<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
+        b: &Band<T>,
+        s: &mut RowScratch<T>,
+        t: &mut Tally,
+    ) => band_body
 }
 
-/// Runs one band of rows; returns nanoseconds spent in `update`.
-fn band_rows<T: Real>(b: &Band<T>, s: &mut RowScratch<T>) -> u64 {
-    let mut ns = 0;
-    band_rows_into(b, s, &mut ns);
-    ns
+/// Runs one band of rows with the kernel for `terms`.
+fn band_rows<T: Real>(b: &Band<T>, s: &mut RowScratch<T>, terms: Terms) -> Tally {
+    let mut t = Tally::default();
+    specialised!(terms, band_rows_into::<T>(b, s, &mut t));
+    t.work.springs_evaluated = b.springs_evaluated(terms.bending);
+    t
 }
 
 /// Down springs of row `j` into the slots for `j` (zero where the rows below do not exist).
 #[inline(always)]
-fn down_springs<T: Real>(
+fn down_springs<T: Real, const DAMP: bool, const BEND: bool>(
     g: &GridSprings<T>,
     x: &Vec3s<T>,
     v: &Vec3s<T>,
@@ -189,7 +211,7 @@ fn down_springs<T: Real>(
     if !bend_only {
         if j + 1 < h {
             let all = 0..w;
-            spring_forces_into(
+            spring_forces_into::<T, DAMP>(
                 row(x, w, j, all.clone()),
                 row(x, w, j + 1, all.clone()),
                 row(v, w, j, all.clone()),
@@ -197,7 +219,7 @@ fn down_springs<T: Real>(
                 g.structural,
                 sub(&mut s.v[p2], 0..w),
             );
-            spring_forces_into(
+            spring_forces_into::<T, DAMP>(
                 row(x, w, j, 0..w - 1),
                 row(x, w, j + 1, 1..w),
                 row(v, w, j, 0..w - 1),
@@ -205,7 +227,7 @@ fn down_springs<T: Real>(
                 g.shear,
                 sub(&mut s.d[p2], 1..w),
             );
-            spring_forces_into(
+            spring_forces_into::<T, DAMP>(
                 row(x, w, j, 1..w),
                 row(x, w, j + 1, 0..w - 1),
                 row(v, w, j, 1..w),
@@ -219,9 +241,11 @@ fn down_springs<T: Real>(
             zero(&mut s.a[p2]);
         }
     }
-    if j + 2 < h {
+    if !BEND {
+        // No bending springs: their buffers stay zero (and are not summed).
+    } else if j + 2 < h {
         let all = 0..w;
-        spring_forces_into(
+        spring_forces_into::<T, DAMP>(
             row(x, w, j, all.clone()),
             row(x, w, j + 2, all.clone()),
             row(v, w, j, all.clone()),
@@ -235,13 +259,17 @@ fn down_springs<T: Real>(
 }
 
 #[inline(always)]
-fn band_body<T: Real>(b: &Band<T>, s: &mut RowScratch<T>, ns: &mut u64) {
+fn band_body<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
+    b: &Band<T>,
+    s: &mut RowScratch<T>,
+    t: &mut Tally,
+) {
     let (model, g, x, v, rows) = (b.model, b.g, b.x, b.v, b.rows.clone());
     let w = g.w;
     let r0 = rows.start;
     // Prime the rolling buffers with the two rows above the band (zero above the grid).
     if r0 >= 1 {
-        down_springs(g, x, v, s, r0 - 1, false);
+        down_springs::<T, DAMP, BEND>(g, x, v, s, r0 - 1, false);
     } else {
         zero(&mut s.v[1]);
         zero(&mut s.d[1]);
@@ -249,13 +277,13 @@ fn band_body<T: Real>(b: &Band<T>, s: &mut RowScratch<T>, ns: &mut u64) {
         zero(&mut s.bv[2]);
     }
     if r0 >= 2 {
-        down_springs(g, x, v, s, r0 - 2, true);
+        down_springs::<T, DAMP, BEND>(g, x, v, s, r0 - 2, true);
     } else {
         zero(&mut s.bv[(r0 + 1) % 3]);
     }
     let mut block_start = r0;
     for j in rows.clone() {
-        spring_forces_into(
+        spring_forces_into::<T, DAMP>(
             row(x, w, j, 0..w - 1),
             row(x, w, j, 1..w),
             row(v, w, j, 0..w - 1),
@@ -263,8 +291,8 @@ fn band_body<T: Real>(b: &Band<T>, s: &mut RowScratch<T>, ns: &mut u64) {
             g.structural,
             sub(&mut s.h, 1..w),
         );
-        if w > 2 {
-            spring_forces_into(
+        if BEND && w > 2 {
+            spring_forces_into::<T, DAMP>(
                 row(x, w, j, 0..w - 2),
                 row(x, w, j, 2..w),
                 row(v, w, j, 0..w - 2),
@@ -273,7 +301,7 @@ fn band_body<T: Real>(b: &Band<T>, s: &mut RowScratch<T>, ns: &mut u64) {
                 sub(&mut s.bh, 2..w),
             );
         }
-        down_springs(g, x, v, s, j, false);
+        down_springs::<T, DAMP, BEND>(g, x, v, s, j, false);
         let (cur, prev) = (j % 2, (j + 1) % 2);
         let (bcur, bprev) = (j % 3, (j + 1) % 3);
         let off = (j - block_start) * w;
@@ -295,17 +323,21 @@ fn band_body<T: Real>(b: &Band<T>, s: &mut RowScratch<T>, ns: &mut u64) {
             let (dc, dp, ac, ap) = (&dc[..w + 1], &dp[..w + 1], &ac[..w + 1], &ap[..w + 1]);
             let (bc, bp, inv_m) = (&bc[..w], &bp[..w], &inv_m[..w]);
             for i in 0..w {
-                let f = (hh[i + 1] - hh[i])
-                    + (bh[i + 2] - bh[i])
-                    + (vc[i] - vp[i])
-                    + (dc[i + 1] - dp[i])
-                    + (ac[i] - ap[i + 1])
-                    + (bc[i] - bp[i]);
-                out[i] = accel(inv_m[i], f, gc);
+                let f = if BEND {
+                    (hh[i + 1] - hh[i])
+                        + (bh[i + 2] - bh[i])
+                        + (vc[i] - vp[i])
+                        + (dc[i + 1] - dp[i])
+                        + (ac[i] - ap[i + 1])
+                        + (bc[i] - bp[i])
+                } else {
+                    (hh[i + 1] - hh[i]) + (vc[i] - vp[i]) + (dc[i + 1] - dp[i]) + (ac[i] - ap[i + 1])
+                };
+                out[i] = accel::<T, GRAV>(inv_m[i], f, gc);
             }
         }
         if b.block_done(block_start, j) {
-            *ns += b.hand_off(block_start, j, s.acc.components());
+            b.hand_off(block_start, j, s.acc.components(), t);
             block_start = j + 1;
         }
     }

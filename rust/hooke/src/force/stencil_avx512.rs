@@ -12,7 +12,9 @@
 use std::any::TypeId;
 use std::arch::x86_64::*;
 
+use super::Terms;
 use super::stencil::{Band, RowScratch};
+use crate::backend::Tally;
 use crate::model::SpringParams;
 use crate::{Real, Vec3s};
 
@@ -57,18 +59,24 @@ struct Nodes {
     v: [__m512; 3],
 }
 
-/// Force on end `a` of 16 springs `a -> b`, zero in lanes outside `valid`.
+/// Force on end `a` of 16 springs `a -> b`, zero in lanes outside `valid`
+/// (without `DAMP`, no dashpot term and no velocities read).
 #[inline]
 #[target_feature(enable = "avx512f")]
-fn spring(a: &Nodes, b: &Nodes, s: Spring, valid: __mmask16) -> [__m512; 3] {
+fn spring<const DAMP: bool>(a: &Nodes, b: &Nodes, s: Spring, valid: __mmask16) -> [__m512; 3] {
     let d = [_mm512_sub_ps(b.x[0], a.x[0]), _mm512_sub_ps(b.x[1], a.x[1]), _mm512_sub_ps(b.x[2], a.x[2])];
-    let dv = [_mm512_sub_ps(b.v[0], a.v[0]), _mm512_sub_ps(b.v[1], a.v[1]), _mm512_sub_ps(b.v[2], a.v[2])];
     let l2 = _mm512_fmadd_ps(d[2], d[2], _mm512_fmadd_ps(d[1], d[1], _mm512_mul_ps(d[0], d[0])));
     let l = _mm512_sqrt_ps(l2);
     let inv = _mm512_div_ps(_mm512_set1_ps(1.0), l);
-    let dvd = _mm512_fmadd_ps(d[2], dv[2], _mm512_fmadd_ps(d[1], dv[1], _mm512_mul_ps(d[0], dv[0])));
+    let stretch = _mm512_fmsub_ps(s.k, l, s.k_rest);
     // (k (l - L) + c dv·d / l) / l
-    let t = _mm512_fmadd_ps(_mm512_mul_ps(s.c, dvd), inv, _mm512_fmsub_ps(s.k, l, s.k_rest));
+    let t = if DAMP {
+        let dv = [_mm512_sub_ps(b.v[0], a.v[0]), _mm512_sub_ps(b.v[1], a.v[1]), _mm512_sub_ps(b.v[2], a.v[2])];
+        let dvd = _mm512_fmadd_ps(d[2], dv[2], _mm512_fmadd_ps(d[1], dv[1], _mm512_mul_ps(d[0], dv[0])));
+        _mm512_fmadd_ps(_mm512_mul_ps(s.c, dvd), inv, stretch)
+    } else {
+        stretch
+    };
     // Zero-length springs (and masked lanes) give no force rather than NaN.
     let nonzero = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(l2, _mm512_setzero_ps());
     let coef = _mm512_maskz_mov_ps(valid & nonzero, _mm512_mul_ps(t, inv));
@@ -95,16 +103,19 @@ struct Grid<'a> {
 }
 
 impl Grid<'_> {
-    /// 16 nodes of row `j` from column `i`, masked (masked lanes read nothing).
+    /// 16 nodes of row `j` from column `i`, masked (masked lanes read nothing;
+    /// velocities only with `DAMP`).
     #[inline]
     #[target_feature(enable = "avx512f")]
-    fn load(&self, j: usize, i: usize, m: __mmask16) -> Nodes {
+    fn load<const DAMP: bool>(&self, j: usize, i: usize, m: __mmask16) -> Nodes {
         let at = j * self.w + i;
         let ld = |s: &[f32]| {
             // SAFETY: lanes outside `m` are not accessed; `m` keeps the rest inside the row.
             unsafe { _mm512_maskz_loadu_ps(m, s.as_ptr().wrapping_add(at)) }
         };
-        Nodes { x: [ld(self.x[0]), ld(self.x[1]), ld(self.x[2])], v: [ld(self.v[0]), ld(self.v[1]), ld(self.v[2])] }
+        let x = [ld(self.x[0]), ld(self.x[1]), ld(self.x[2])];
+        let v = if DAMP { [ld(self.v[0]), ld(self.v[1]), ld(self.v[2])] } else { [_mm512_setzero_ps(); 3] };
+        Nodes { x, v }
     }
 }
 
@@ -139,7 +150,12 @@ struct Rolling<'a> {
 /// Evaluates every spring of row `j`, stores its down springs for the rows
 /// below, and when `acc` is given writes row `j`'s accelerations into it.
 #[target_feature(enable = "avx512f")]
-fn row(gr: &Grid, j: usize, r: &mut Rolling, mut acc: Option<(&mut Vec3s<f32>, usize)>) {
+fn row<const DAMP: bool, const BEND: bool, const GRAV: bool>(
+    gr: &Grid,
+    j: usize,
+    r: &mut Rolling,
+    mut acc: Option<(&mut Vec3s<f32>, usize)>,
+) {
     let (w, h) = (gr.w, gr.h);
     let (cur, prev, bcur, bprev) = (j % 2, (j + 1) % 2, j % 3, (j + 1) % 3);
     let below1 = j + 1 < h;
@@ -151,29 +167,34 @@ fn row(gr: &Grid, j: usize, r: &mut Rolling, mut acc: Option<(&mut Vec3s<f32>, u
         let m0 = mask_below(i0, 0, w);
         let m1 = mask_below(i0, 1, w);
         let m2 = mask_below(i0, 2, w);
-        let p0 = gr.load(j, i0, m0);
-        let p1 = gr.load(j, i0 + 1, m1);
-        let p2 = gr.load(j, i0 + 2, m2);
+        let p0 = gr.load::<DAMP>(j, i0, m0);
+        let p1 = gr.load::<DAMP>(j, i0 + 1, m1);
         let (mb0, mb1) = if below1 { (m0, m1) } else { (0, 0) };
-        let mbb = if below2 { m0 } else { 0 };
-        let q0 = gr.load(j + 1, i0, mb0);
-        let q1 = gr.load(j + 1, i0 + 1, mb1);
-        let r0 = gr.load(j + 2, i0, mbb);
-        let fh = spring(&p0, &p1, gr.st, m1);
-        let fbh = spring(&p0, &p2, gr.bd, m2);
-        let fv = spring(&p0, &q0, gr.st, mb0);
-        let fd = spring(&p0, &q1, gr.sh, mb1);
-        let fa = spring(&p1, &q0, gr.sh, mb1);
-        let fb = spring(&p0, &r0, gr.bd, mbb);
+        let q0 = gr.load::<DAMP>(j + 1, i0, mb0);
+        let q1 = gr.load::<DAMP>(j + 1, i0 + 1, mb1);
+        let fh = spring::<DAMP>(&p0, &p1, gr.st, m1);
+        let fv = spring::<DAMP>(&p0, &q0, gr.st, mb0);
+        let fd = spring::<DAMP>(&p0, &q1, gr.sh, mb1);
+        let fa = spring::<DAMP>(&p1, &q0, gr.sh, mb1);
+        let (fbh, fb) = if BEND {
+            let p2 = gr.load::<DAMP>(j, i0 + 2, m2);
+            let mbb = if below2 { m0 } else { 0 };
+            let r0 = gr.load::<DAMP>(j + 2, i0, mbb);
+            (spring::<DAMP>(&p0, &p2, gr.bd, m2), spring::<DAMP>(&p0, &r0, gr.bd, mbb))
+        } else {
+            ([zero; 3], [zero; 3])
+        };
         store3(r.v[cur], i0, m0, fv);
         store3(r.d[cur], i0 + 1, m1, fd);
         store3(r.a[cur], i0, m0, fa);
-        store3(r.bv[bcur], i0, m0, fb);
+        if BEND {
+            store3(r.bv[bcur], i0, m0, fb);
+        }
         if let Some((acc, off)) = acc.as_mut() {
             let vp = load3(r.v[prev], i0, m0);
             let dp = load3(r.d[prev], i0, m0);
             let ap = load3(r.a[prev], i0, m0);
-            let bp = load3(r.bv[bprev], i0, m0);
+            let bp = if BEND { load3(r.bv[bprev], i0, m0) } else { [zero; 3] };
             // SAFETY: m0 keeps lanes inside the row.
             let im = unsafe { _mm512_maskz_loadu_ps(m0, gr.inv_m.as_ptr().wrapping_add(j * w + i0)) };
             let free = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(im, zero);
@@ -183,12 +204,20 @@ fn row(gr: &Grid, j: usize, r: &mut Rolling, mut acc: Option<(&mut Vec3s<f32>, u
                 let bhs = _mm512_alignr_epi32::<14>(_mm512_castps_si512(fbh[c]), _mm512_castps_si512(bh_prev[c]));
                 let as_ = _mm512_alignr_epi32::<15>(_mm512_castps_si512(fa[c]), _mm512_castps_si512(a_prev[c]));
                 let mut f = _mm512_sub_ps(fh[c], _mm512_castsi512_ps(hs));
-                f = _mm512_add_ps(f, _mm512_sub_ps(fbh[c], _mm512_castsi512_ps(bhs)));
+                if BEND {
+                    f = _mm512_add_ps(f, _mm512_sub_ps(fbh[c], _mm512_castsi512_ps(bhs)));
+                }
                 f = _mm512_add_ps(f, _mm512_sub_ps(fv[c], vp[c]));
                 f = _mm512_add_ps(f, _mm512_sub_ps(fd[c], dp[c]));
                 f = _mm512_add_ps(f, _mm512_sub_ps(_mm512_castsi512_ps(as_), ap[c]));
-                f = _mm512_add_ps(f, _mm512_sub_ps(fb[c], bp[c]));
-                out[c] = _mm512_maskz_fmadd_ps(free, im, f, _mm512_set1_ps(gr.g[c]));
+                if BEND {
+                    f = _mm512_add_ps(f, _mm512_sub_ps(fb[c], bp[c]));
+                }
+                out[c] = if GRAV {
+                    _mm512_maskz_fmadd_ps(free, im, f, _mm512_set1_ps(gr.g[c]))
+                } else {
+                    _mm512_maskz_mul_ps(free, im, f)
+                };
             }
             store3(acc, *off + i0, m0, out);
         }
@@ -197,18 +226,25 @@ fn row(gr: &Grid, j: usize, r: &mut Rolling, mut acc: Option<(&mut Vec3s<f32>, u
     }
 }
 
-/// Runs one band of rows; returns nanoseconds spent in `update`.
+/// Runs one band of rows with the kernel for `terms`.
 ///
 /// # Panics
 /// If `T` is not f32 or the CPU lacks AVX-512F (callers check [`applies`]).
-pub(crate) fn band<T: Real>(b: &Band<T>, s: &mut RowScratch<T>) -> u64 {
+pub(crate) fn band<T: Real>(b: &Band<T>, s: &mut RowScratch<T>, terms: Terms) -> Tally {
     assert!(applies::<T>() && is_x86_feature_detected!("avx512f"));
+    let mut t = Tally::default();
     // SAFETY: AVX-512F is present (checked above).
-    unsafe { band_avx512(b, s) }
+    unsafe { super::specialised!(terms, band_avx512::<T>(b, s, &mut t)) };
+    t.work.springs_evaluated = b.springs_evaluated(terms.bending);
+    t
 }
 
 #[target_feature(enable = "avx512f")]
-fn band_avx512<T: Real>(b: &Band<T>, s: &mut RowScratch<T>) -> u64 {
+fn band_avx512<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
+    b: &Band<T>,
+    s: &mut RowScratch<T>,
+    t: &mut Tally,
+) {
     let (model, g, x, v, rows) = (b.model, b.g, b.x, b.v, b.rows.clone());
     let gr = Grid {
         w: g.w,
@@ -227,7 +263,7 @@ fn band_avx512<T: Real>(b: &Band<T>, s: &mut RowScratch<T>) -> u64 {
     let r0 = rows.start;
     // The two rows above the band, through the same function so the springs match bit for bit.
     for j in r0.saturating_sub(2)..r0 {
-        row(&gr, j, &mut r, None);
+        row::<DAMP, BEND, GRAV>(&gr, j, &mut r, None);
     }
     if r0 == 0 {
         for b in [&mut *r.v[1], &mut *r.d[1], &mut *r.a[1]] {
@@ -238,17 +274,15 @@ fn band_avx512<T: Real>(b: &Band<T>, s: &mut RowScratch<T>) -> u64 {
     } else if r0 == 1 {
         zero(r.bv[2]);
     }
-    let mut ns = 0;
     let mut block_start = r0;
     for j in rows.clone() {
-        row(&gr, j, &mut r, Some((&mut *acc, (j - block_start) * w)));
+        row::<DAMP, BEND, GRAV>(&gr, j, &mut r, Some((&mut *acc, (j - block_start) * w)));
         if b.block_done(block_start, j) {
             // The update takes T slices: T is f32 here, so view them back.
-            ns += b.hand_off(block_start, j, [&acc.x, &acc.y, &acc.z].map(|c| back::<T>(c)));
+            b.hand_off(block_start, j, [&acc.x, &acc.y, &acc.z].map(|c| back::<T>(c)), t);
             block_start = j + 1;
         }
     }
-    ns
 }
 
 fn zero(b: &mut Vec3s<f32>) {

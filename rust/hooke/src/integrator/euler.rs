@@ -3,7 +3,7 @@
 use super::{Finish, Integrator, IntegratorKind, advance, comp};
 use crate::backend::{Backend, Out};
 use crate::lincomb::axpy;
-use crate::{Model, Real, State};
+use crate::{ActiveSet, Model, Real, State};
 
 /// `v₁ = v₀ + dt a(x₀, v₀)`, `x₁ = x₀ + dt v₁`: first order, symplectic for
 /// conservative forces, stable for `dt < 2/ω_max`.
@@ -15,11 +15,19 @@ impl<T: Real> Integrator<T> for SymplecticEuler {
         IntegratorKind::Euler
     }
 
-    fn step(&mut self, model: &Model<T>, backend: &mut dyn Backend<T>, s_in: &State<T>, s_out: &mut State<T>, dt: T) {
+    fn step(
+        &mut self,
+        model: &Model<T>,
+        active: &ActiveSet,
+        backend: &mut dyn Backend<T>,
+        s_in: &State<T>,
+        s_out: &mut State<T>,
+        dt: T,
+    ) {
         s_out.match_shape(s_in);
         let fin = Finish::new(model, dt);
         let (xo, vo) = (Out::new(&mut s_out.pos), Out::new(&mut s_out.vel));
-        backend.eval(model, &s_in.pos, &s_in.vel, &|b, a| {
+        backend.eval(model, active, &s_in.pos, &s_in.vel, &|b, a| {
             let r = b.range();
             let [x, v] = b.split([&xo, &vo]);
             for c in 0..3 {
@@ -27,7 +35,8 @@ impl<T: Real> Integrator<T> for SymplecticEuler {
                 axpy(v[c], v0, dt, a[c]);
                 axpy(x[c], x0, dt, v[c]);
             }
-            fin.apply(x, v);
+            let tests = fin.apply(r, x, v);
+            b.add_contact_tests(tests);
         });
         advance(s_in, s_out, dt);
     }

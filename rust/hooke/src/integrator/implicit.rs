@@ -5,7 +5,7 @@ use std::sync::Mutex;
 use super::{Finish, Integrator, IntegratorKind, advance, comp, fit};
 use crate::backend::{Backend, Block, Out};
 use crate::model::{SpringList, Springs};
-use crate::{Model, Real, State, Vec3s};
+use crate::{ActiveSet, Model, Real, State, Vec3s};
 
 /// Implicit Euler linearised once per step (Baraff & Witkin 1998):
 ///
@@ -164,7 +164,15 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
         IntegratorKind::Implicit
     }
 
-    fn step(&mut self, model: &Model<T>, backend: &mut dyn Backend<T>, s_in: &State<T>, s_out: &mut State<T>, dt: T) {
+    fn step(
+        &mut self,
+        model: &Model<T>,
+        active: &ActiveSet,
+        backend: &mut dyn Backend<T>,
+        s_in: &State<T>,
+        s_out: &mut State<T>,
+        dt: T,
+    ) {
         let n = s_in.node_count();
         s_out.match_shape(s_in);
         if let Springs::Grid(g) = &model.springs
@@ -192,7 +200,7 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
         // 1. Spring directions and coefficients at x₀.
         {
             let (uo, co) = (Out::new(&mut self.spring_u), Out::new(&mut self.spring_coef));
-            backend.pass(ns, &|b: &mut Block| {
+            backend.pass(active.springs(), &|b: &mut Block| {
                 let r = b.range();
                 let [u, cf] = b.split([&uo, &co]);
                 for (j, s) in r.enumerate() {
@@ -224,7 +232,7 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
         // 2. Accelerations at (x₀, v₀): one backend evaluation.
         {
             let ao = Out::new(&mut self.a0);
-            backend.eval(model, x0, v0, &|b, a| {
+            backend.eval(model, active, x0, v0, &|b, a| {
                 let [o] = b.split([&ao]);
                 for c in 0..3 {
                     o[c].copy_from_slice(a[c]);
@@ -247,7 +255,7 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
             );
             let partial = &self.partial;
             let warm_scale = T::from_f64(warm.unwrap_or(0.0));
-            backend.pass(n, &|b: &mut Block| {
+            backend.pass(active.nodes(), &|b: &mut Block| {
                 let r = b.range();
                 let start = r.start;
                 let [dv, rr, zz, pp, dg] = b.split([&dvo, &ro, &zo, &po, &dgo]);
@@ -296,7 +304,7 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
             let (u, coef, dv, dg) = (&self.spring_u, &self.spring_coef, &self.dv, &self.diag);
             let (ro, zo, po) = (Out::new(&mut self.r), Out::new(&mut self.z), Out::new(&mut self.p));
             let partial = &self.partial;
-            backend.pass(n, &|b: &mut Block| {
+            backend.pass(active.nodes(), &|b: &mut Block| {
                 let r = b.range();
                 let start = r.start;
                 let [rr, zz, pp] = b.split([&ro, &zo, &po]);
@@ -331,7 +339,7 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
                 let (u, coef, p) = (&self.spring_u, &self.spring_coef, &self.p);
                 let qo = Out::new(&mut self.q);
                 let partial = &self.partial;
-                backend.pass(n, &|b: &mut Block| {
+                backend.pass(active.nodes(), &|b: &mut Block| {
                     let r = b.range();
                     let start = r.start;
                     let [mut qq] = b.split([&qo]);
@@ -366,7 +374,7 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
                 let (p, q, dg) = (&self.p, &self.q, &self.diag);
                 let (dvo, ro, zo) = (Out::new(&mut self.dv), Out::new(&mut self.r), Out::new(&mut self.z));
                 let partial = &self.partial;
-                backend.pass(n, &|b: &mut Block| {
+                backend.pass(active.nodes(), &|b: &mut Block| {
                     let r = b.range();
                     let start = r.start;
                     let [dv, rr, zz] = b.split([&dvo, &ro, &zo]);
@@ -394,7 +402,7 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
             {
                 let z = &self.z;
                 let po = Out::new(&mut self.p);
-                backend.pass(n, &|b: &mut Block| {
+                backend.pass(active.nodes(), &|b: &mut Block| {
                     let r = b.range();
                     let [pp] = b.split([&po]);
                     for c in 0..3 {
@@ -415,7 +423,7 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
         {
             let dv = &self.dv;
             let (xo, vo) = (Out::new(&mut s_out.pos), Out::new(&mut s_out.vel));
-            backend.pass(n, &|b: &mut Block| {
+            backend.pass(active.nodes(), &|b: &mut Block| {
                 let r = b.range();
                 let [x1, v1] = b.split([&xo, &vo]);
                 for c in 0..3 {
@@ -426,7 +434,8 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
                         x1[j] = x0[j] + h * v1[j];
                     }
                 }
-                fin.apply(x1, v1);
+                let tests = fin.apply(r, x1, v1);
+            b.add_contact_tests(tests);
             });
         }
         advance(s_in, s_out, dt);

@@ -2,7 +2,7 @@
 
 use super::{Finish, Integrator, IntegratorKind, advance, comp, fit};
 use crate::backend::{Backend, Out};
-use crate::{Model, Real, State, Vec3s};
+use crate::{ActiveSet, Model, Real, State, Vec3s};
 
 /// Explicit midpoint (RK2): evaluate at the half step, advance with that slope.
 /// Second order; without damping unstable at every dt (|R(iy)|² = 1 + y⁴/4).
@@ -17,7 +17,15 @@ impl<T: Real> Integrator<T> for Midpoint<T> {
         IntegratorKind::Midpoint
     }
 
-    fn step(&mut self, model: &Model<T>, backend: &mut dyn Backend<T>, s_in: &State<T>, s_out: &mut State<T>, dt: T) {
+    fn step(
+        &mut self,
+        model: &Model<T>,
+        active: &ActiveSet,
+        backend: &mut dyn Backend<T>,
+        s_in: &State<T>,
+        s_out: &mut State<T>,
+        dt: T,
+    ) {
         let n = s_in.node_count();
         s_out.match_shape(s_in);
         fit(&mut [&mut self.xm, &mut self.vm], n);
@@ -25,7 +33,7 @@ impl<T: Real> Integrator<T> for Midpoint<T> {
         let (x0, v0) = (&s_in.pos, &s_in.vel);
         {
             let (xm, vm) = (Out::new(&mut self.xm), Out::new(&mut self.vm));
-            backend.eval(model, x0, v0, &|b, a| {
+            backend.eval(model, active, x0, v0, &|b, a| {
                 let r = b.range();
                 let [xm, vm] = b.split([&xm, &vm]);
                 for c in 0..3 {
@@ -38,10 +46,12 @@ impl<T: Real> Integrator<T> for Midpoint<T> {
                 }
             });
         }
+        active.hold_fixed(x0, &mut self.xm);
+        active.hold_fixed(v0, &mut self.vm);
         let fin = Finish::new(model, dt);
         let (xo, vo) = (Out::new(&mut s_out.pos), Out::new(&mut s_out.vel));
         let (xm, vm) = (&self.xm, &self.vm);
-        backend.eval(model, xm, vm, &|b, a| {
+        backend.eval(model, active, xm, vm, &|b, a| {
             let r = b.range();
             let [x1, v1] = b.split([&xo, &vo]);
             for c in 0..3 {
@@ -52,7 +62,8 @@ impl<T: Real> Integrator<T> for Midpoint<T> {
                     v1[i] = v0[i] + dt * a[i];
                 }
             }
-            fin.apply(x1, v1);
+            let tests = fin.apply(r, x1, v1);
+            b.add_contact_tests(tests);
         });
         advance(s_in, s_out, dt);
     }

@@ -16,9 +16,11 @@ pub use midpoint::Midpoint;
 pub use rk4::Rk4;
 pub use verlet::VelocityVerlet;
 
+use std::ops::Range;
+
 use crate::backend::Backend;
 use crate::model::Floor;
-use crate::{Model, Real, State, Vec3s};
+use crate::{ActiveSet, Model, Real, State, Vec3s};
 
 /// The integrators, as the CLI and the FFI name them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -95,26 +97,43 @@ impl IntegratorKind {
 pub trait Integrator<T: Real>: Send {
     fn kind(&self) -> IntegratorKind;
 
-    /// Advances `s_in` by `dt` seconds into `s_out` (which is resized as needed).
-    fn step(&mut self, model: &Model<T>, backend: &mut dyn Backend<T>, s_in: &State<T>, s_out: &mut State<T>, dt: T);
+    /// Advances the active nodes of `s_in` by `dt` seconds into `s_out` (which
+    /// is resized as needed); `s_out` must already hold `s_in`'s values at
+    /// every other node, which the step leaves as they are.
+    fn step(
+        &mut self,
+        model: &Model<T>,
+        active: &ActiveSet,
+        backend: &mut dyn Backend<T>,
+        s_in: &State<T>,
+        s_out: &mut State<T>,
+        dt: T,
+    );
 }
 
 /// The per-node part of the finishing step: drag, then floor contact.
 #[derive(Clone, Copy, Debug)]
-pub struct Finish<T> {
+pub struct Finish<'a, T> {
     drag_factor: Option<T>,
     floor: Option<Floor<T>>,
+    /// Nodes tested against the floor (sorted); `None`: all.
+    surface: Option<&'a [u32]>,
 }
 
-impl<T: Real> Finish<T> {
-    pub fn new(model: &Model<T>, dt: T) -> Self {
+impl<'a, T: Real> Finish<'a, T> {
+    pub fn new(model: &'a Model<T>, dt: T) -> Self {
         let drag = model.drag.to_f64();
-        Self { drag_factor: (drag != 0.0).then(|| T::from_f64((-drag * dt.to_f64()).exp())), floor: model.floor }
+        Self {
+            drag_factor: (drag != 0.0).then(|| T::from_f64((-drag * dt.to_f64()).exp())),
+            floor: model.floor,
+            surface: model.surface_nodes.as_deref(),
+        }
     }
 
-    /// Applies drag and floor contact to one block of new positions and velocities.
+    /// Applies drag and floor contact to the new positions and velocities of
+    /// `nodes` (the slices start at `nodes.start`); returns the floor tests made.
     #[inline]
-    pub fn apply(&self, x: [&mut [T]; 3], v: [&mut [T]; 3]) {
+    pub fn apply(&self, nodes: Range<usize>, x: [&mut [T]; 3], v: [&mut [T]; 3]) -> u64 {
         let [_, y, _] = x;
         let [vx, vy, vz] = v;
         if let Some(f) = self.drag_factor {
@@ -122,29 +141,43 @@ impl<T: Real> Finish<T> {
                 c.iter_mut().for_each(|a| *a *= f);
             }
         }
-        if let Some(floor) = self.floor {
-            contact(&floor, y, vx, vy, vz);
+        let Some(floor) = self.floor else { return 0 };
+        match self.surface {
+            None => {
+                let n = y.len();
+                let (vx, vy, vz) = (&mut vx[..n], &mut vy[..n], &mut vz[..n]);
+                for i in 0..n {
+                    contact(&floor, &mut y[i], &mut vx[i], &mut vy[i], &mut vz[i]);
+                }
+                n as u64
+            }
+            Some(surface) => {
+                let lo = surface.partition_point(|&i| (i as usize) < nodes.start);
+                let hi = lo + surface[lo..].partition_point(|&i| (i as usize) < nodes.end);
+                for &i in &surface[lo..hi] {
+                    let l = i as usize - nodes.start;
+                    contact(&floor, &mut y[l], &mut vx[l], &mut vy[l], &mut vz[l]);
+                }
+                (hi - lo) as u64
+            }
         }
     }
 }
 
-/// Projects nodes below the floor onto it, reflects their normal velocity with
+/// Projects a node below the floor onto it, reflects its normal velocity with
 /// restitution and removes tangential speed by Coulomb friction on that impulse.
-fn contact<T: Real>(floor: &Floor<T>, y: &mut [T], vx: &mut [T], vy: &mut [T], vz: &mut [T]) {
-    let n = y.len();
-    let (vx, vy, vz) = (&mut vx[..n], &mut vy[..n], &mut vz[..n]);
-    for i in 0..n {
-        if y[i] < floor.height {
-            y[i] = floor.height;
-            if vy[i] < T::ZERO {
-                let vn = -vy[i];
-                vy[i] = floor.restitution * vn;
-                let vt = (vx[i] * vx[i] + vz[i] * vz[i]).sqrt();
-                let dv = floor.friction * (T::ONE + floor.restitution) * vn;
-                let keep = if vt > dv { (vt - dv) / vt } else { T::ZERO };
-                vx[i] *= keep;
-                vz[i] *= keep;
-            }
+#[inline(always)]
+fn contact<T: Real>(floor: &Floor<T>, y: &mut T, vx: &mut T, vy: &mut T, vz: &mut T) {
+    if *y < floor.height {
+        *y = floor.height;
+        if *vy < T::ZERO {
+            let vn = -*vy;
+            *vy = floor.restitution * vn;
+            let vt = (*vx * *vx + *vz * *vz).sqrt();
+            let dv = floor.friction * (T::ONE + floor.restitution) * vn;
+            let keep = if vt > dv { (vt - dv) / vt } else { T::ZERO };
+            *vx *= keep;
+            *vz *= keep;
         }
     }
 }

@@ -2,7 +2,7 @@
 
 use super::{Finish, Integrator, IntegratorKind, advance, comp, fit};
 use crate::backend::{Backend, Out};
-use crate::{Model, Real, State, Vec3s};
+use crate::{ActiveSet, Model, Real, State, Vec3s};
 
 /// Classic RK4 on (x, v). Fourth order; stable on the imaginary axis for
 /// `dt < 2√2/ω_max`. Stage states ping-pong between two scratch states so a
@@ -23,7 +23,15 @@ impl<T: Real> Integrator<T> for Rk4<T> {
         IntegratorKind::Rk4
     }
 
-    fn step(&mut self, model: &Model<T>, backend: &mut dyn Backend<T>, s_in: &State<T>, s_out: &mut State<T>, dt: T) {
+    fn step(
+        &mut self,
+        model: &Model<T>,
+        active: &ActiveSet,
+        backend: &mut dyn Backend<T>,
+        s_in: &State<T>,
+        s_out: &mut State<T>,
+        dt: T,
+    ) {
         let n = s_in.node_count();
         s_out.match_shape(s_in);
         let Rk4 { x1, v1, x2, v2, sum_v, sum_a } = self;
@@ -36,7 +44,7 @@ impl<T: Real> Integrator<T> for Rk4<T> {
         // Stage 1 at (x0, v0) -> stage 2 input (x1, v1); sums = k1.
         {
             let (xs, vs, sv, sa) = (Out::new(x1), Out::new(v1), Out::new(sum_v), Out::new(sum_a));
-            backend.eval(model, x0, v0, &|b, a| {
+            backend.eval(model, active, x0, v0, &|b, a| {
                 let r = b.range();
                 let [xs, vs, sv, sa] = b.split([&xs, &vs, &sv, &sa]);
                 for c in 0..3 {
@@ -51,12 +59,14 @@ impl<T: Real> Integrator<T> for Rk4<T> {
                 }
             });
         }
+        active.hold_fixed(x0, x1);
+        active.hold_fixed(v0, v1);
         // Stages 2 and 3: evaluate at `input`, write the next stage to `output`.
         for (stage, step) in [(2, half), (3, dt)] {
             let (xin, vin, xout, vout) =
                 if stage == 2 { (&*x1, &*v1, &mut *x2, &mut *v2) } else { (&*x2, &*v2, &mut *x1, &mut *v1) };
             let (xs, vs, sv, sa) = (Out::new(xout), Out::new(vout), Out::new(sum_v), Out::new(sum_a));
-            backend.eval(model, xin, vin, &|b, a| {
+            backend.eval(model, active, xin, vin, &|b, a| {
                 let r = b.range();
                 let [xs, vs, sv, sa] = b.split([&xs, &vs, &sv, &sa]);
                 for c in 0..3 {
@@ -70,12 +80,14 @@ impl<T: Real> Integrator<T> for Rk4<T> {
                     }
                 }
             });
+            active.hold_fixed(x0, xout);
+            active.hold_fixed(v0, vout);
         }
         // Stage 4 at (x1, v1) -> the new state.
         let fin = Finish::new(model, dt);
         let (xo, vo) = (Out::new(&mut s_out.pos), Out::new(&mut s_out.vel));
         let (xin, vin, sum_v, sum_a) = (&*x1, &*v1, &*sum_v, &*sum_a);
-        backend.eval(model, xin, vin, &|b, a| {
+        backend.eval(model, active, xin, vin, &|b, a| {
             let r = b.range();
             let [xo, vo] = b.split([&xo, &vo]);
             for c in 0..3 {
@@ -87,7 +99,8 @@ impl<T: Real> Integrator<T> for Rk4<T> {
                     vo[i] = v0[i] + sixth * (sa[i] + a[i]);
                 }
             }
-            fin.apply(xo, vo);
+            let tests = fin.apply(r, xo, vo);
+            b.add_contact_tests(tests);
         });
         advance(s_in, s_out, dt);
     }

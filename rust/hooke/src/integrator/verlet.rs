@@ -2,7 +2,7 @@
 
 use super::{Finish, Integrator, IntegratorKind, advance, comp, fit};
 use crate::backend::{Backend, Out};
-use crate::{Model, Real, State, Vec3s};
+use crate::{ActiveSet, Model, Real, State, Vec3s};
 
 /// Velocity Verlet with a velocity predictor:
 ///
@@ -25,7 +25,15 @@ impl<T: Real> Integrator<T> for VelocityVerlet<T> {
         IntegratorKind::Verlet
     }
 
-    fn step(&mut self, model: &Model<T>, backend: &mut dyn Backend<T>, s_in: &State<T>, s_out: &mut State<T>, dt: T) {
+    fn step(
+        &mut self,
+        model: &Model<T>,
+        active: &ActiveSet,
+        backend: &mut dyn Backend<T>,
+        s_in: &State<T>,
+        s_out: &mut State<T>,
+        dt: T,
+    ) {
         let n = s_in.node_count();
         s_out.match_shape(s_in);
         fit(&mut [&mut s_out.accel, &mut self.x1, &mut self.vp], n);
@@ -35,7 +43,7 @@ impl<T: Real> Integrator<T> for VelocityVerlet<T> {
         } else {
             fit(&mut [&mut self.a0], n);
             let out = Out::new(&mut self.a0);
-            backend.eval(model, x0, v0, &|b, a| {
+            backend.eval(model, active, x0, v0, &|b, a| {
                 let [o] = b.split([&out]);
                 for c in 0..3 {
                     o[c].copy_from_slice(a[c]);
@@ -46,7 +54,7 @@ impl<T: Real> Integrator<T> for VelocityVerlet<T> {
         let half = dt * T::from_f64(0.5);
         {
             let (x1, vp) = (Out::new(&mut self.x1), Out::new(&mut self.vp));
-            backend.pass(n, &|b| {
+            backend.pass(active.nodes(), &|b| {
                 let r = b.range();
                 let [x1, vp] = b.split([&x1, &vp]);
                 for c in 0..3 {
@@ -59,10 +67,12 @@ impl<T: Real> Integrator<T> for VelocityVerlet<T> {
                 }
             });
         }
+        active.hold_fixed(x0, &mut self.x1);
+        active.hold_fixed(v0, &mut self.vp);
         let fin = Finish::new(model, dt);
         let (xo, vo, ao) = (Out::new(&mut s_out.pos), Out::new(&mut s_out.vel), Out::new(&mut s_out.accel));
         let (x1, vp) = (&self.x1, &self.vp);
-        backend.eval(model, x1, vp, &|b, a| {
+        backend.eval(model, active, x1, vp, &|b, a| {
             let r = b.range();
             let [xo, vo, ao] = b.split([&xo, &vo, &ao]);
             for c in 0..3 {
@@ -74,7 +84,8 @@ impl<T: Real> Integrator<T> for VelocityVerlet<T> {
                     vo[i] = v0[i] + half * (a0[i] + a[i]);
                 }
             }
-            fin.apply(xo, vo);
+            let tests = fin.apply(r, xo, vo);
+            b.add_contact_tests(tests);
         });
         advance(s_in, s_out, dt);
         s_out.accel_valid = true;

@@ -135,9 +135,10 @@ impl ClothSpec {
             node_mass: vec![m; n],
             springs: Springs::Grid(springs),
             floor: None,
+            surface_nodes: None,
             gravity: self.gravity.map(T::from_f64),
             drag: T::from_f64(self.drag),
-            bodies: vec![Body { name: format!("cloth {given}"), nodes: 0..n }],
+            bodies: vec![Body { name: format!("cloth {given}"), nodes: 0..n, springs: 0..springs.count() }],
             version: Model::<T>::next_version(),
         };
         Ok(Scene { model, initial: State::at_rest(pos), dt: self.dt(), triangles })

@@ -7,7 +7,7 @@ mod cloth;
 mod tet;
 
 pub use cloth::ClothSpec;
-pub use tet::{DropSpec, TetMaterial, TetSpec};
+pub use tet::{Contact, DropSpec, TetMaterial, TetSpec};
 
 use crate::{Model, Real, State};
 

@@ -28,12 +28,41 @@ impl Default for TetMaterial {
     }
 }
 
+/// Which nodes of a tet body are tested against the floor.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Contact {
+    /// Every node. The default: a mass-spring tet body has no volume term,
+    /// so on impact its interior can pass through its own bottom surface and
+    /// the floor (measured, README "Skips": the small sphere's interior ends
+    /// 0.22 m below the floor and is still moving at 4 s with surface-only tests).
+    #[default]
+    AllNodes,
+    /// Surface nodes only (about half of a small body's): right for bodies
+    /// stiff enough not to invert, and the cheaper test.
+    Surface,
+}
+
+impl Contact {
+    pub fn name(self) -> &'static str {
+        match self {
+            Contact::AllNodes => "all",
+            Contact::Surface => "surface",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Self> {
+        [Contact::AllNodes, Contact::Surface].into_iter().find(|c| c.name() == s)
+    }
+}
+
 /// One or more tet meshes dropped onto the floor `y = 0`.
 #[derive(Clone, Debug)]
 pub struct TetSpec {
     /// Bodies with their names, each already placed in the world.
     pub bodies: Vec<(String, TetMesh)>,
     pub material: TetMaterial,
+    /// Which nodes meet the floor. Default: all.
+    pub contact: Contact,
     /// Gravity, m/s². Default (0, -9.81, 0).
     pub gravity: [f64; 3],
     /// Air drag, 1/s. Default 0.
@@ -51,6 +80,7 @@ impl TetSpec {
         Self {
             bodies: vec![(name.to_string(), mesh)],
             material: TetMaterial::default(),
+            contact: Contact::default(),
             gravity: [0.0, -9.81, 0.0],
             drag: 0.0,
         }
@@ -80,11 +110,13 @@ impl TetSpec {
         let (mut a, mut b, mut rest, mut k) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut bodies = Vec::new();
         let mut triangles = Vec::new();
+        let mut surface = Vec::new();
         for (name, mesh) in &self.bodies {
             mesh.validate()?;
             let base = points.len();
             points.extend_from_slice(&mesh.positions);
             mass.extend(mesh.node_volumes().iter().map(|v| v * rho));
+            let first_spring = a.len();
             let edges = mesh.edges();
             let edge_volume = edge_volumes(mesh, &edges);
             for (e, vol) in edges.iter().zip(edge_volume) {
@@ -96,7 +128,8 @@ impl TetSpec {
                 k.push(young * vol / l2);
             }
             triangles.extend(mesh.surface_triangles().iter().map(|t| t.map(|i| i + base as u32)));
-            bodies.push(Body { name: name.clone(), nodes: base..points.len() });
+            surface.extend(mesh.surface_nodes().iter().map(|&i| i + base as u32));
+            bodies.push(Body { name: name.clone(), nodes: base..points.len(), springs: first_spring..a.len() });
         }
         // Gershgorin-style step as for the cloth: 0.1 sqrt(m_i / Σ_j k_ij), worst node.
         let mut ksum = vec![0.0; nodes];
@@ -119,6 +152,7 @@ impl TetSpec {
             node_mass: mass,
             springs: Springs::List(list),
             floor: Some(Floor { height: T::ZERO, restitution: T::from_f64(e), friction: T::from_f64(mu) }),
+            surface_nodes: (self.contact == Contact::Surface).then_some(surface),
             gravity: self.gravity.map(T::from_f64),
             drag: T::from_f64(self.drag),
             bodies,
@@ -179,6 +213,12 @@ impl DropSpec {
             m.translate([gx * 0.9, DROP_HEIGHT + 0.2 * (i % 3) as f64 - lo[1], gz * 0.9]);
             bodies.push((format!("{:?} {}", shapes[i % 3], i).to_lowercase(), m));
         }
-        Ok(TetSpec { bodies, material: TetMaterial::default(), gravity: [0.0, -9.81, 0.0], drag: 0.0 })
+        Ok(TetSpec {
+            bodies,
+            material: TetMaterial::default(),
+            contact: Contact::default(),
+            gravity: [0.0, -9.81, 0.0],
+            drag: 0.0,
+        })
     }
 }

@@ -29,7 +29,7 @@ use super::{SpringsF64, kinetic};
 use crate::backend::Backend;
 use crate::cpu::{BackendError, Cpu};
 use crate::integrator::{ImplicitEuler, Integrator, IntegratorKind};
-use crate::{Real, Scene, State};
+use crate::{ActiveSet, Real, Scene, State};
 
 /// Settings of a work-precision study.
 #[derive(Clone, Debug, PartialEq)]
@@ -201,13 +201,15 @@ fn run<T: Real>(
     let mut implicit = ImplicitEuler::<T>::default();
     let mut boxed = kind.make::<T>();
     let integ: &mut dyn Integrator<T> = if kind == IntegratorKind::Implicit { &mut implicit } else { &mut *boxed };
-    let (mut a, mut b) = (scene.initial.clone(), State::default());
+    // Both states hold the pinned nodes, which steps do not write.
+    let (mut a, mut b) = (scene.initial.clone(), scene.initial.clone());
+    let active = ActiveSet::all(&scene.model);
     let h = T::from_f64(dt);
     backend.take_times();
     let start = Instant::now();
     let mut finite = true;
     for s in 0..steps {
-        integ.step(&scene.model, &mut *backend, &a, &mut b, h);
+        integ.step(&scene.model, &active, &mut *backend, &a, &mut b, h);
         std::mem::swap(&mut a, &mut b);
         // Cheap blow-up check; an unstable run stops early.
         if s % 64 == 63 && !a.is_finite() {

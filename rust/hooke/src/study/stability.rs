@@ -39,7 +39,7 @@ use super::spectrum::{PowerIteration, Spectrum, spectrum};
 use super::{SpringsF64, without_damping, without_gravity};
 use crate::backend::Backend;
 use crate::integrator::IntegratorKind;
-use crate::{Real, Scene, State};
+use crate::{ActiveSet, Real, Scene, State};
 
 /// The stability bound of an integrator at one frequency.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -474,7 +474,9 @@ impl<T: Real> Prepared<T> {
         let model = &self.scene.model;
         let mut integ = kind.make::<T>();
         let mut a = self.scene.initial.clone();
-        let mut b = State::default();
+        // Both states hold the pinned nodes, which steps do not write.
+        let mut b = a.clone();
+        let active = ActiveSet::all(model);
         let e0 = self.energy(&a);
         let n = horizon(config.horizon_steps, dt * self.spectrum.w_max);
         let half = n / 2;
@@ -486,7 +488,7 @@ impl<T: Real> Prepared<T> {
         let mut log_e = Vec::with_capacity(n as usize);
         let mut monotone = true;
         for step in 1..=n {
-            integ.step(model, backend, &a, &mut b, h);
+            integ.step(model, &active, backend, &a, &mut b, h);
             std::mem::swap(&mut a, &mut b);
             steps = step;
             let e = self.energy(&a);
