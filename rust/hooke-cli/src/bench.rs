@@ -42,6 +42,12 @@ pub struct BenchArgs {
     /// Time step in seconds (default: the scene's)
     #[arg(long, allow_negative_numbers = true)]
     pub dt: Option<f64>,
+    /// Simulated seconds to run after the check steps and before the timed ones (e.g. until bodies rest)
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub settle: f64,
+    /// Keep every body awake (no sleeping)
+    #[arg(long)]
+    pub no_sleep: bool,
     /// One JSON object per run, one per line
     #[arg(long)]
     pub json: bool,
@@ -77,6 +83,13 @@ pub struct Record {
     pub sum_y: f64,
     pub peak_rss_mb: Option<f64>,
     pub adapter: Option<String>,
+    /// Work per timed step (mean, rounded; null where the backend does not count it).
+    pub springs_evaluated: Option<u64>,
+    pub nodes_integrated: Option<u64>,
+    pub collision_tests: Option<u64>,
+    /// Bodies asleep at the end of the timed steps.
+    pub sleeping_bodies: Option<usize>,
+    pub bodies: usize,
 }
 
 /// Timings of a run of steps.
@@ -88,6 +101,9 @@ pub struct Timing {
     pub integrate_ms: f64,
     pub evals_per_step: f64,
     pub steps: u64,
+    /// Work per step (mean, rounded), where counted.
+    pub work: Option<hooke::Work>,
+    pub sleeping_bodies: Option<usize>,
 }
 
 /// What a run was, beside its timing: the parts of a [`Record`] that differ by backend.
@@ -99,6 +115,7 @@ pub struct Run {
     pub precision: &'static str,
     pub dt: f64,
     pub adapter: Option<String>,
+    pub bodies: usize,
 }
 
 impl Record {
@@ -136,6 +153,11 @@ impl Record {
             sum_y: sums[1],
             peak_rss_mb: rss::peak_mb(),
             adapter: run.adapter,
+            springs_evaluated: timing.work.map(|w| w.springs_evaluated),
+            nodes_integrated: timing.work.map(|w| w.nodes_integrated),
+            collision_tests: timing.work.map(|w| w.collision_tests),
+            sleeping_bodies: timing.sleeping_bodies,
+            bodies: run.bodies,
         }
     }
 }
@@ -163,6 +185,7 @@ pub fn time_steps<T: Real>(
     sim.take_times();
     let (mut total, mut force, mut integ) = (Vec::new(), Vec::new(), Vec::new());
     let mut evals = 0;
+    let mut work = hooke::Work::default();
     let start = Instant::now();
     let mut done = 0;
     while done < steps {
@@ -173,6 +196,7 @@ pub fn time_steps<T: Real>(
         force.push(p.force.as_secs_f64() * 1e3);
         integ.push(p.integrate.as_secs_f64() * 1e3);
         evals += p.evals;
+        work.add(p.work);
         done += 1;
         pb.inc(1);
         if done >= min_steps && budget.is_some_and(|b| start.elapsed() > b) {
@@ -188,7 +212,19 @@ pub fn time_steps<T: Real>(
         integrate_ms: median(&mut integ),
         evals_per_step: evals as f64 / done.max(1) as f64,
         steps: done,
+        work: Some(per_step(work, done)),
+        sleeping_bodies: Some(sim.sleeping_bodies()),
     })
+}
+
+/// Work counts as means per step, rounded.
+fn per_step(w: hooke::Work, steps: u64) -> hooke::Work {
+    let mean = |v: u64| (v as f64 / steps.max(1) as f64).round() as u64;
+    hooke::Work {
+        springs_evaluated: mean(w.springs_evaluated),
+        nodes_integrated: mean(w.nodes_integrated),
+        collision_tests: mean(w.collision_tests),
+    }
 }
 
 /// A progress bar on a terminal, nothing otherwise.
@@ -248,6 +284,9 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     }
     if let Some(dt) = args.dt.filter(|dt| !(dt.is_finite() && *dt > 0.0)) {
         return Err(CliError::option("--dt", format!("{dt}: must be a finite number > 0")));
+    }
+    if !(args.settle.is_finite() && args.settle >= 0.0) {
+        return Err(CliError::option("--settle", format!("{}: must be a finite number >= 0", args.settle)));
     }
     for b in &backs {
         if let Some(reason) = scenes::unavailable(b) {
@@ -329,7 +368,11 @@ fn bench_one<T: Real>(
         _ => hooke::Cpu::<T>::serial().with_layout(layout).layout_for(&scene.model)?.name().to_string(),
     };
     let used_threads = backend.threads();
+    let bodies = scene.model.bodies.len();
     let mut sim = Simulation::new(scene, kind, backend, args.dt)?;
+    if args.no_sleep {
+        sim.set_sleep(None);
+    }
     let pb = progress(
         args.check_steps + args.steps + 1,
         args.json,
@@ -341,6 +384,10 @@ fn bench_one<T: Real>(
     }
     sim.check()?;
     let sums = sim.state().pos.sum_f64();
+    if args.settle > 0.0 {
+        pb.set_message(format!("settling {} s", args.settle));
+        sim.run((args.settle / sim.dt()).ceil() as u64)?;
+    }
     let timing = time_steps(&mut sim, args.steps, args.steps, None, &pb)?;
     pb.finish_and_clear();
     let run = Run {
@@ -351,6 +398,7 @@ fn bench_one<T: Real>(
         precision: T::NAME,
         dt: sim.dt(),
         adapter: crate::gpu::adapter_for(back),
+        bodies,
     };
     Ok(Record::new(label, kind, back, run, args.check_steps, &timing, sums))
 }

@@ -180,6 +180,9 @@ fn time_batches(
         integrate_ms: f64::NAN,
         evals_per_step: evals as f64,
         steps: done,
+        // The device-resident backend keeps no work counters (every spring and node, every step).
+        work: None,
+        sleeping_bodies: None,
     })
 }
 
@@ -218,7 +221,7 @@ pub fn bench_gpu<T: Real>(
         return Err(unsupported_error::<T>(kind, "gpu"));
     }
     let scene = as_f32(scene, kind)?;
-    let (nodes, springs) = (scene.model.node_count(), scene.model.spring_count());
+    let (nodes, springs, bodies) = (scene.model.node_count(), scene.model.spring_count(), scene.model.bodies.len());
     let mut sim = new_sim(&scene, kind, args.dt, layout)?;
     let err = |e| gpu_error("gpu", e);
     sim.run(args.check_steps).map_err(err)?;
@@ -240,6 +243,7 @@ pub fn bench_gpu<T: Real>(
         precision: "f32",
         dt: sim.dt(),
         adapter: Some(sim.adapter_name().to_string()),
+        bodies,
     };
     Ok(Record::new(label, kind, "gpu", run, args.check_steps, &timing, sums))
 }

@@ -143,14 +143,7 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
     let overall = progress(cells, args.json, format!("paper table {}", args.table));
     let mut rows = Vec::new();
     for &i in &picked {
-        let args_scene = SceneArgs {
-            scene: scene.into(),
-            size: Some(sizes[i].clone()),
-            mesh: None,
-            stiffness: None,
-            damping: None,
-            mass: None,
-        };
+        let args_scene = SceneArgs { scene: scene.into(), size: Some(sizes[i].clone()), ..SceneArgs::default() };
         let base = args_scene.build::<f32>()?;
         for kind in ints {
             let mut ours = BTreeMap::new();

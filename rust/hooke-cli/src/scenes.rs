@@ -9,7 +9,7 @@ use hooke::{Backend, ClothSpec, Cpu, DropSpec, Layout, PaperMutex, Real, Scene, 
 use crate::error::CliError;
 
 /// Which scene to build.
-#[derive(Args, Clone, Debug)]
+#[derive(Args, Clone, Debug, Default)]
 pub struct SceneArgs {
     /// cloth (size WxH), box | sphere | torus (size small|medium|large), drop (size = node count)
     #[arg(long, default_value = "cloth")]
@@ -29,6 +29,18 @@ pub struct SceneArgs {
     /// Mass: cloth node mass in kg; tet density in kg/m³
     #[arg(long, allow_negative_numbers = true)]
     pub mass: Option<f64>,
+    /// Cloth bending stiffness in N/m (default 10, or 1/5 of --stiffness); 0 removes the bending springs
+    #[arg(long, allow_negative_numbers = true)]
+    pub bending: Option<f64>,
+    /// Air drag in 1/s (v *= exp(-drag dt)); default 0
+    #[arg(long, allow_negative_numbers = true)]
+    pub drag: Option<f64>,
+    /// Gravity in m/s², pointing down (default 9.81; 0 turns it off)
+    #[arg(long, allow_negative_numbers = true)]
+    pub gravity: Option<f64>,
+    /// Tet bodies: nodes tested against the floor, all (default) or surface
+    #[arg(long)]
+    pub contact: Option<String>,
 }
 
 /// The scene name and size as reported.
@@ -61,7 +73,7 @@ impl SceneArgs {
         let label = self.label();
         if let Some(mesh) = &self.mesh {
             let m = hooke_mesh::read_tetgen(mesh).map_err(hooke::SceneError::from)?;
-            return Ok(self.material(TetSpec::single("mesh", m)).build()?);
+            return Ok(self.material(TetSpec::single("mesh", m))?.build()?);
         }
         let size = label.size.as_str();
         match self.scene.as_str() {
@@ -77,6 +89,18 @@ impl SceneArgs {
                 if let Some(m) = self.mass {
                     // Node mass m on a grid of spacing h: areal density m / h².
                     spec.areal_density = m / (spec.spacing() * spec.spacing());
+                }
+                if let Some(k) = self.bending {
+                    spec.bending_k = k;
+                }
+                if let Some(d) = self.drag {
+                    spec.drag = d;
+                }
+                if let Some(g) = self.gravity_vector()? {
+                    spec.gravity = g;
+                }
+                if self.contact.is_some() {
+                    return Err(CliError::option("--contact", "applies to tet bodies, not the cloth (no floor)"));
                 }
                 spec.build().map_err(|e| match e {
                     hooke::SceneError::InvalidSize { reason, .. } => {
@@ -102,7 +126,7 @@ impl SceneArgs {
                         ));
                     }
                 };
-                Ok(self.material(TetSpec::shape(shape, res)).build()?)
+                Ok(self.material(TetSpec::shape(shape, res))?.build()?)
             }
             "drop" => {
                 let n: usize = size.parse().map_err(|_| {
@@ -110,7 +134,7 @@ impl SceneArgs {
                 })?;
                 let spec =
                     DropSpec { target_nodes: n }.to_tet().map_err(|e| CliError::option("--size", e.to_string()))?;
-                Ok(self.material(spec).build()?)
+                Ok(self.material(spec)?.build()?)
             }
             other => Err(CliError::option("--scene", format!("{other}: expected one of {}", SCENES.join(", ")))),
         }
@@ -118,8 +142,30 @@ impl SceneArgs {
 }
 
 impl SceneArgs {
-    /// Applies --stiffness/--damping/--mass to a tet scene.
-    fn material(&self, mut spec: TetSpec) -> TetSpec {
+    /// `--gravity` as a vector, checked.
+    fn gravity_vector(&self) -> Result<Option<[f64; 3]>, CliError> {
+        match self.gravity {
+            None => Ok(None),
+            Some(g) if g.is_finite() => Ok(Some([0.0, -g, 0.0])),
+            Some(g) => Err(CliError::option("--gravity", format!("{g}: must be a finite number"))),
+        }
+    }
+
+    /// Applies --stiffness/--damping/--mass/--drag/--gravity/--contact to a tet scene.
+    fn material(&self, mut spec: TetSpec) -> Result<TetSpec, CliError> {
+        if self.bending.is_some() {
+            return Err(CliError::option("--bending", "applies to the cloth; tet bodies have no bending springs"));
+        }
+        if let Some(d) = self.drag {
+            spec.drag = d;
+        }
+        if let Some(g) = self.gravity_vector()? {
+            spec.gravity = g;
+        }
+        if let Some(c) = &self.contact {
+            spec.contact = hooke::Contact::parse(c)
+                .ok_or_else(|| CliError::option("--contact", format!("{c}: expected all or surface")))?;
+        }
         if let Some(e) = self.stiffness {
             spec.material.young = e;
         }
@@ -129,7 +175,7 @@ impl SceneArgs {
         if let Some(rho) = self.mass {
             spec.material.density = rho;
         }
-        spec
+        Ok(spec)
     }
 }
 

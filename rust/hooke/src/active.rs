@@ -160,7 +160,7 @@ mod tests {
         assert_eq!(a.nodes(), &[1..4, 5..15]);
         assert_eq!(a.node_count(), 13);
         assert_eq!(a.fixed, vec![0, 4]);
-        assert_eq!(a.springs(), &[0..scene.model.spring_count()]);
+        assert_eq!(a.springs().to_vec(), vec![0..scene.model.spring_count()]);
         assert_eq!(a.nodes_within(3..7).collect::<Vec<_>>(), vec![3..4, 5..7]);
         assert!(ActiveSet::new(&scene.model, |_| false).is_empty());
     }

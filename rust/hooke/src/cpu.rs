@@ -236,6 +236,10 @@ pub(crate) fn run_pass(exec: &Exec, ranges: &[Range<usize>], f: &Pass, min_paral
         }
     };
     let n: usize = ranges.iter().map(|r| r.len()).sum();
-    if n < min_parallel { (0..chunks.count()).for_each(go) } else { exec.run(chunks.count(), &go) }
+    if n < min_parallel {
+        (0..chunks.count()).for_each(go)
+    } else {
+        exec.run(chunks.count(), &go)
+    }
     contacts.into_inner()
 }

@@ -5,9 +5,8 @@ use hooke::model::{Body, SpringList, Springs};
 use hooke::study::stability::{self, StabilityConfig, Verdict};
 use hooke::study::{self, Bound, PowerIteration, Prepared, spectrum};
 use hooke::{
-    ActiveSet,
-    Backend, ClothSpec, Cpu, IntegratorKind, Model, PaperMutex, Scene, SimError, Simulation, State, TimeStep, Vec3s,
-    energy,
+    ActiveSet, Backend, ClothSpec, Cpu, IntegratorKind, Model, PaperMutex, Scene, SimError, Simulation, State,
+    TimeStep, Vec3s, energy,
 };
 
 const SQRT8: f64 = 2.0 * std::f64::consts::SQRT_2;

@@ -117,10 +117,7 @@ impl<T: Real> ListEval<T> {
         min_parallel: usize,
     ) {
         let terms = Terms::of(model);
-        specialised!(
-            terms,
-            eval_list::<T>(self, exec, mode, model, list, active, x, v, update, tally, min_parallel)
-        )
+        specialised!(terms, eval_list::<T>(self, exec, mode, model, list, active, x, v, update, tally, min_parallel))
     }
 }
 
@@ -221,7 +218,13 @@ fn eval_list<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
 }
 
 /// Force on end `a` of springs `first..first + out.len()`.
-fn pair_forces<T: Real, const DAMP: bool>(list: &SpringList<T>, x: &Vec3s<T>, v: &Vec3s<T>, first: usize, out: [&mut [T]; 3]) {
+fn pair_forces<T: Real, const DAMP: bool>(
+    list: &SpringList<T>,
+    x: &Vec3s<T>,
+    v: &Vec3s<T>,
+    first: usize,
+    out: [&mut [T]; 3],
+) {
     let [o0, o1, o2] = out;
     let n = o0.len();
     let (o1, o2) = (&mut o1[..n], &mut o2[..n]);

@@ -124,6 +124,13 @@ pub(crate) fn set_accel<T: Real, const GRAV: bool>(a: &mut Vec3s<T>, l: usize, i
     a.z[l] = accel::<T, GRAV>(inv_mass, f[2], g[2]);
 }
 
+/// Nodes per block handed to an update: small enough to stay in L1/L2.
+pub(crate) const BLOCK_NODES: usize = 2048;
+
+/// Below this many nodes a scene is not split across threads by default
+/// (threading costs more than it saves; see the README's threshold measurement).
+pub const PAR_MIN_NODES: usize = 6000;
+
 #[cfg(test)]
 mod tests {
     use super::spring_force;
@@ -146,10 +153,3 @@ mod tests {
         }
     }
 }
-
-/// Nodes per block handed to an update: small enough to stay in L1/L2.
-pub(crate) const BLOCK_NODES: usize = 2048;
-
-/// Below this many nodes a scene is not split across threads by default
-/// (threading costs more than it saves; see the README's threshold measurement).
-pub const PAR_MIN_NODES: usize = 6000;

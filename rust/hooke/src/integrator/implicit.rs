@@ -435,7 +435,7 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
                     }
                 }
                 let tests = fin.apply(r, x1, v1);
-            b.add_contact_tests(tests);
+                b.add_contact_tests(tests);
             });
         }
         advance(s_in, s_out, dt);

@@ -120,7 +120,12 @@ impl ClothSpec {
             h,
             structural: params(ks, sp),
             shear: params(ksh, sp * std::f64::consts::SQRT_2),
-            bending: params(kb, 2.0 * sp),
+            // Zero bending stiffness means no bending springs (their dashpots go too).
+            bending: if kb == 0.0 {
+                SpringParams { k: T::ZERO, rest: T::from_f64(2.0 * sp), c: T::ZERO }
+            } else {
+                params(kb, 2.0 * sp)
+            },
         };
         let mut triangles = Vec::with_capacity(2 * (w - 1) * (h - 1));
         for j in 0..h - 1 {
