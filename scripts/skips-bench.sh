@@ -25,7 +25,7 @@ cases=(
   "sphere large, damping 0|--scene sphere --size large --steps 300 --damping 0"
   "sphere large, surface contact|--scene sphere --size large --steps 300 --contact surface"
 )
-echo "| case | ms/step | springs/step | nodes/step | floor tests/step | asleep |"
+echo "| case | µs/step | springs/step | nodes/step | floor tests/step | asleep |"
 echo "|---|---:|---:|---:|---:|---:|"
 for c in "${cases[@]}"; do
   label=${c%%|*}
@@ -34,5 +34,5 @@ for c in "${cases[@]}"; do
   tail -1 "$out/skips.jsonl" | python3 -c "
 import json, sys
 r = json.loads(sys.stdin.read())
-print(f\"| $label | {r['ms_per_step']:.4f} | {r['springs_evaluated']} | {r['nodes_integrated']} | {r['collision_tests']} | {r['sleeping_bodies']}/{r['bodies']} |\")"
+print(f\"| $label | {r['ms_per_step'] * 1e3:.2f} | {r['springs_evaluated']} | {r['nodes_integrated']} | {r['collision_tests']} | {r['sleeping_bodies']}/{r['bodies']} |\")"
 done
