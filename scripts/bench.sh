@@ -37,4 +37,6 @@ for n in 3858 10223 38233; do
   run --scene drop --size "$n" --backend serial --steps 100
   run --scene drop --size "$n" --backend threads --steps 100
 done
-echo "records: $out/bench.jsonl"
+# What each skip saves (README, "Skips").
+bash scripts/skips-bench.sh | tee "$out/skips.md"
+echo "records: $out/bench.jsonl, $out/skips.jsonl"
