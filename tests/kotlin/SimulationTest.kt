@@ -188,6 +188,34 @@ class SimulationTest {
         }
     }
 
+    @Test fun aRestingBodySleepsCostsNothingAndAPokeWakesIt() {
+        Simulation(config(ModelKind.BOX, "small").copy(reportEnergy = false)).use { sim ->
+            val n = sim.nodeCount().toULong()
+            val moving = sim.step(1u)
+            assertEquals(n, moving.nodesIntegrated)
+            assertEquals(n, moving.collisionTests)
+            assertEquals(sim.springCount(), moving.springsEvaluated)
+            assertEquals(0u, moving.sleepingBodies)
+            assertEquals(1u, moving.bodies)
+            var frames = 0
+            while (sim.step(1u).sleepingBodies == 0u) {
+                frames++
+                assertTrue("no rest after $frames frames", frames < 900)
+            }
+            val asleep = sim.step(10u)
+            assertEquals(0uL, asleep.springsEvaluated)
+            assertEquals(0uL, asleep.nodesIntegrated)
+            // Poke the top of the box: it wakes and the work comes back.
+            val pos = floats(sim.positionsBytes())
+            val top = (0 until sim.nodeCount().toInt()).maxBy { pos[3 * it + 1] }
+            val moved = sim.poke(pos[3 * top].toDouble(), pos[3 * top + 1].toDouble(), pos[3 * top + 2].toDouble(), 0.05, 0.0, -1e-2, 0.0)
+            assertTrue(moved > 0u)
+            val woken = sim.step(1u)
+            assertEquals(0u, woken.sleepingBodies)
+            assertEquals(n, woken.nodesIntegrated)
+        }
+    }
+
     @Test fun hostileConfigsAreTypedExceptions() {
         val cloth = config(ModelKind.CLOTH, "10x10")
         val bad = listOf(

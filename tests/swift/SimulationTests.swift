@@ -72,6 +72,7 @@ final class SimulationTests: XCTestCase {
         ("testTooLargeAStepIsUnstableWithASuggestion", testTooLargeAStepIsUnstableWithASuggestion),
         ("testReleasingTheLastReferenceFreesIt", testReleasingTheLastReferenceFreesIt),
         ("testTwoThreadsShareOneSimulation", testTwoThreadsShareOneSimulation),
+        ("testARestingBodySleepsCostsNothingAndAPokeWakesIt", testARestingBodySleepsCostsNothingAndAPokeWakesIt),
     ]
 
     override class func setUp() {
@@ -199,6 +200,35 @@ final class SimulationTests: XCTestCase {
         XCTAssertEqual(try cloth.poke(x: 5, y: 5, z: 5, radius: 0.1, impulseX: 0, impulseY: 1, impulseZ: 0), 0)
         assertInvalidConfig("radius -1") { _ = try cloth.poke(x: 0, y: 0, z: 0, radius: -1, impulseX: 0, impulseY: 1, impulseZ: 0) }
         assertInvalidConfig("x NaN") { _ = try cloth.poke(x: .nan, y: 0, z: 0, radius: 0.1, impulseX: 0, impulseY: 1, impulseZ: 0) }
+    }
+
+    func testARestingBodySleepsCostsNothingAndAPokeWakesIt() throws {
+        var c = config(.box, "small")
+        c.reportEnergy = false
+        let sim = try Simulation(config: c)
+        let n = UInt64(sim.nodeCount())
+        let moving = try sim.step(frames: 1)
+        XCTAssertEqual(moving.nodesIntegrated, n)
+        XCTAssertEqual(moving.collisionTests, n)
+        XCTAssertEqual(moving.springsEvaluated, sim.springCount())
+        XCTAssertEqual(moving.bodies, 1)
+        var frames = 0
+        while try sim.step(frames: 1).sleepingBodies == 0 {
+            frames += 1
+            XCTAssertLessThan(frames, 900, "no rest")
+            if frames >= 900 { return }
+        }
+        let asleep = try sim.step(frames: 10)
+        XCTAssertEqual(asleep.springsEvaluated, 0)
+        XCTAssertEqual(asleep.nodesIntegrated, 0)
+        let pos = floats(sim.positionsBytes())
+        let top = (0..<Int(sim.nodeCount())).max { pos[3 * $0 + 1] < pos[3 * $1 + 1] }!
+        let moved = try sim.poke(x: Double(pos[3 * top]), y: Double(pos[3 * top + 1]), z: Double(pos[3 * top + 2]),
+                                 radius: 0.05, impulseX: 0, impulseY: -1e-2, impulseZ: 0)
+        XCTAssertGreaterThan(moved, 0)
+        let woken = try sim.step(frames: 1)
+        XCTAssertEqual(woken.sleepingBodies, 0)
+        XCTAssertEqual(woken.nodesIntegrated, n)
     }
 
     func testHostileConfigsAreTypedErrors() throws {

@@ -42,6 +42,21 @@ pub struct StepReport {
     /// Total energy after the call (kinetic, gravitational, elastic), J;
     /// NaN when `SceneConfig.report_energy` is off.
     pub energy: f64,
+    /// Work per step (mean over this call), so an app can show what was
+    /// skipped: spring evaluations, nodes handed to integrator updates and
+    /// floor tests. 0 on `gpu`, which does not count them.
+    #[uniffi(default = 0)]
+    pub springs_evaluated: u64,
+    #[uniffi(default = 0)]
+    pub nodes_integrated: u64,
+    #[uniffi(default = 0)]
+    pub collision_tests: u64,
+    /// Bodies asleep after the call (at rest, skipped until poked or changed).
+    #[uniffi(default = 0)]
+    pub sleeping_bodies: u32,
+    /// Bodies in the scene.
+    #[uniffi(default = 0)]
+    pub bodies: u32,
 }
 
 /// A running simulation, safe to call from any thread (calls take turns on
@@ -430,7 +445,7 @@ impl Inner {
         }
         let steps = steps as u64;
         self.target_time = target;
-        let (wall, force, integrate) = match &mut self.device {
+        let (wall, force, integrate, work) = match &mut self.device {
             Some(d) => {
                 let start = Instant::now();
                 if steps > 0 {
@@ -446,7 +461,7 @@ impl Inner {
                     self.pull()?;
                     self.sim.check()?;
                 }
-                (wall, None, None)
+                (wall, None, None, hooke::Work::default())
             }
             None => {
                 self.sim.take_times();
@@ -462,9 +477,10 @@ impl Inner {
                     log::warn!("{e}");
                     return Err(e.into());
                 }
-                (wall, Some(times.force), Some(times.integrate))
+                (wall, Some(times.force), Some(times.integrate), times.work)
             }
         };
+        let mean = |v: u64| if steps > 0 { (v as f64 / steps as f64).round() as u64 } else { 0 };
         let per_step = |d: Duration| if steps > 0 { d.as_secs_f64() * 1e3 / steps as f64 } else { 0.0 };
         let split = |d: Option<Duration>| d.map_or(f64::NAN, per_step);
         let seconds = wall.as_secs_f64();
@@ -477,6 +493,12 @@ impl Inner {
             steps_per_second: if steps > 0 && seconds > 0.0 { steps as f64 / seconds } else { 0.0 },
             sim_time: self.time(),
             energy: if self.config.report_energy { self.sim.energy() } else { f64::NAN },
+            springs_evaluated: mean(work.springs_evaluated),
+            nodes_integrated: mean(work.nodes_integrated),
+            collision_tests: mean(work.collision_tests),
+            // `gpu` steps every body (no sleeping on the device).
+            sleeping_bodies: if self.device.is_some() { 0 } else { self.sim.sleeping_bodies() as u32 },
+            bodies: self.sim.model().bodies.len() as u32,
         })
     }
 

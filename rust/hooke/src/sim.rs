@@ -110,7 +110,9 @@ impl Guard {
 }
 
 /// When a body falls asleep: its RMS node speed (mass-weighted, so a few
-/// nodes jittering on the floor do not keep it awake) below `speed` for `hold` seconds.
+/// nodes jittering on the floor do not keep it awake) below `speed` (or, in a
+/// scene with a floor, below the contact jitter `2 |g| dt` if that is more)
+/// for `hold` seconds.
 /// A sleeping body is left out of every step (no springs, no updates, no
 /// floor tests) until a parameter change, a poke or a reset wakes it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -310,8 +312,14 @@ impl<T: Real> Simulation<T> {
         let Some(policy) = self.sleep else { return };
         let elapsed = self.unchecked_steps as f64 * self.dt();
         self.unchecked_steps = 0;
-        let limit = policy.speed * policy.speed;
         let model = &self.scene.model;
+        // Resting on the floor costs each contact node up to about g·dt of
+        // speed per step (gravity, then the projection's bounce): a body at
+        // rest is never slower than that, so the threshold is at least 2 g dt.
+        let g = model.gravity.iter().map(|c| c.to_f64().powi(2)).sum::<f64>().sqrt();
+        let jitter = if model.floor.is_some() { 2.0 * g * self.dt() } else { 0.0 };
+        let speed = policy.speed.max(jitter);
+        let limit = speed * speed;
         let s = &mut self.states[self.cur];
         let mut changed = false;
         for (body, rest) in model.bodies.iter().zip(&mut self.rest) {
@@ -573,12 +581,14 @@ impl<T: Real> Simulation<T> {
     /// Replaces the current state with one stepped elsewhere (a device-resident
     /// GPU simulation handing its state back), keeping the scene, the step and
     /// the runaway check's baseline (the state continues the same run).
-    /// Returns false, changing nothing, when the node count differs.
+    /// Every body wakes: the other stepper moved them all. Returns false,
+    /// changing nothing, when the node count differs.
     pub fn set_state(&mut self, state: State<T>) -> bool {
         if state.node_count() != self.states[self.cur].node_count() || state.vel.len() != state.node_count() {
             return false;
         }
         self.states[self.cur] = State { accel_valid: false, ..state };
+        self.wake_all();
         true
     }
 }
