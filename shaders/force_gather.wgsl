@@ -31,6 +31,9 @@ struct Params {
     gravity: vec4<f32>, // m/s², xyz
 }
 
+// Fixed per pipeline from the model, like DAMPED in spring.wgsl.
+override GRAVITY: bool = true;
+
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> node_inv_mass: array<f32>;
 @group(0) @binding(2) var<storage, read> node_first: array<u32>;
@@ -55,17 +58,19 @@ fn main(
         return;
     }
     let xi = load(params.x, i);
-    let vi = load(params.v, i);
+    var vi = vec3<f32>(0.0);
+    if DAMPED { vi = load(params.v, i); }
     var f = vec3<f32>(0.0);
     for (var e = node_first[i]; e < node_first[i + 1u]; e++) {
         let s = entries[e];
-        f += spring_force(load(params.x, s.other) - xi, load(params.v, s.other) - vi, s.k, s.rest, s.c);
+        f += spring_force(load(params.x, s.other) - xi, relative_velocity(params.v, s.other, vi), s.k, s.rest, s.c);
     }
     // Pinned nodes (inverse mass 0) do not accelerate.
     let im = node_inv_mass[i];
     var a = vec3<f32>(0.0);
     if im > 0.0 {
-        a = im * f + params.gravity.xyz;
+        a = im * f;
+        if GRAVITY { a += params.gravity.xyz; }
     }
     let st = params.stride;
     fields[params.out + i] = a.x;

@@ -35,6 +35,10 @@ struct Params {
     bending: Family,
 }
 
+// Fixed per pipeline from the model, like DAMPED in spring.wgsl.
+override BENDING: bool = true;
+override GRAVITY: bool = true;
+
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> node_inv_mass: array<f32>;
 @group(0) @binding(2) var<storage, read_write> fields: array<f32>;
@@ -51,7 +55,7 @@ fn family_force(d: vec3<f32>, dv: vec3<f32>, p: Family) -> vec3<f32> {
 
 // Force on node `i` (at xi, vi) from the spring to node `o`.
 fn pull(o: u32, xi: vec3<f32>, vi: vec3<f32>, p: Family) -> vec3<f32> {
-    return family_force(load(params.x, o) - xi, load(params.v, o) - vi, p);
+    return family_force(load(params.x, o) - xi, relative_velocity(params.v, o, vi), p);
 }
 
 @compute @workgroup_size(64)
@@ -69,7 +73,8 @@ fn main(
     let ci = i % w;
     let cj = i / w;
     let xi = load(params.x, i);
-    let vi = load(params.v, i);
+    var vi = vec3<f32>(0.0);
+    if DAMPED { vi = load(params.v, i); }
     var f = vec3<f32>(0.0);
     // Structural.
     if ci + 1u < w { f += pull(i + 1u, xi, vi, params.structural); }
@@ -82,15 +87,18 @@ fn main(
     if ci + 1u < w && cj >= 1u { f += pull(i - w + 1u, xi, vi, params.shear); }
     if ci >= 1u && cj + 1u < h { f += pull(i + w - 1u, xi, vi, params.shear); }
     // Bending.
-    if ci + 2u < w { f += pull(i + 2u, xi, vi, params.bending); }
-    if ci >= 2u { f += pull(i - 2u, xi, vi, params.bending); }
-    if cj + 2u < h { f += pull(i + 2u * w, xi, vi, params.bending); }
-    if cj >= 2u { f += pull(i - 2u * w, xi, vi, params.bending); }
+    if BENDING {
+        if ci + 2u < w { f += pull(i + 2u, xi, vi, params.bending); }
+        if ci >= 2u { f += pull(i - 2u, xi, vi, params.bending); }
+        if cj + 2u < h { f += pull(i + 2u * w, xi, vi, params.bending); }
+        if cj >= 2u { f += pull(i - 2u * w, xi, vi, params.bending); }
+    }
     // Pinned nodes (inverse mass 0) do not accelerate.
     let im = node_inv_mass[i];
     var a = vec3<f32>(0.0);
     if im > 0.0 {
-        a = im * f + params.gravity.xyz;
+        a = im * f;
+        if GRAVITY { a += params.gravity.xyz; }
     }
     let s = params.stride;
     fields[params.out + i] = a.x;

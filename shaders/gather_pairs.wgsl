@@ -28,6 +28,9 @@ const INCIDENCE_B: u32 = 0x80000000u;
 @group(0) @binding(1) var<storage, read> node_inv_mass: array<f32>;
 @group(0) @binding(2) var<storage, read> node_first: array<u32>;
 @group(0) @binding(3) var<storage, read> incidence: array<u32>;
+
+// Fixed per pipeline from the model (rust/hooke-gpu/src/kernels.rs).
+override GRAVITY: bool = true;
 @group(0) @binding(4) var<storage, read_write> fields: array<f32>;
 
 @compute @workgroup_size(64)
@@ -52,7 +55,8 @@ fn main(
     let im = node_inv_mass[i];
     var a = vec3<f32>(0.0);
     if im > 0.0 {
-        a = im * f + params.gravity.xyz;
+        a = im * f;
+        if GRAVITY { a += params.gravity.xyz; }
     }
     let st = params.stride;
     fields[params.out + i] = a.x;

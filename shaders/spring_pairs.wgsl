@@ -51,7 +51,8 @@ fn main(
     }
     let sp = springs[s];
     let d = load(params.x, sp.b) - load(params.x, sp.a);
-    let dv = load(params.v, sp.b) - load(params.v, sp.a);
+    var dv = vec3<f32>(0.0);
+    if DAMPED { dv = load(params.v, sp.b) - load(params.v, sp.a); }
     let f = spring_force(d, dv, sp.k, sp.rest, sp.c);
     let fs = params.force_stride;
     fields[params.force + s] = f.x;

@@ -174,7 +174,7 @@ impl Gpu {
             });
         }
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let kernels = Kernels::new(&device);
+        let kernels = Kernels::new();
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Validation(format!("compiling the compute passes: {e}")));
         }

@@ -192,7 +192,7 @@ impl GpuHybrid {
         {
             let mut pass =
                 enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("forces"), timestamp_writes: None });
-            dev.launcher.record(gpu, &mut pass, &dev.eval);
+            dev.launcher.record(&mut pass, &dev.eval);
         }
         enc.copy_buffer_to_buffer(&dev.buffer, a_offset, &dev.staging, 0, a_size);
         gpu.queue().submit([enc.finish()]);

@@ -5,7 +5,10 @@
 //! threads a pass needs; orchestration (which pass reads which field) lives in
 //! [`crate::program`].
 
+use std::sync::{Arc, Mutex};
+
 use bytemuck::{Pod, Zeroable};
+use hooke::force::Terms;
 
 /// Threads per workgroup of every pass (`@workgroup_size(64)` in each shader).
 pub(crate) const WORKGROUP: u32 = 64;
@@ -105,9 +108,6 @@ pub(crate) enum Pass {
 }
 
 impl Pass {
-    pub const ALL: [Pass; 5] =
-        [Pass::ForceStencil, Pass::ForceGather, Pass::SpringPairs, Pass::GatherPairs, Pass::Update];
-
     pub fn label(self) -> &'static str {
         match self {
             Pass::ForceStencil => "force_stencil",
@@ -116,6 +116,11 @@ impl Pass {
             Pass::GatherPairs => "gather_pairs",
             Pass::Update => "update",
         }
+    }
+
+    /// Whether the pass is compiled per set of force terms.
+    fn specialised(self) -> bool {
+        !matches!(self, Pass::Update)
     }
 
     fn source(self) -> &'static str {
@@ -155,28 +160,53 @@ pub(crate) struct Kernel {
     pub layout: wgpu::BindGroupLayout,
 }
 
-/// Every pass, compiled once per device.
-#[derive(Debug)]
+/// Every pass, compiled once per device and per set of force terms it is
+/// specialised for (the WGSL `override` constants DAMPED, BENDING, GRAVITY),
+/// on first use.
+#[derive(Debug, Default)]
 pub(crate) struct Kernels {
-    kernels: Vec<Kernel>,
+    compiled: Mutex<Vec<(Variant, Arc<Kernel>)>>,
 }
+
+/// A pass and the force terms it is compiled for.
+type Variant = (Pass, Terms);
+
+/// The terms every pass is compiled with when the model does not say (all present).
+pub(crate) const ALL_TERMS: Terms = Terms { damping: true, bending: true, gravity: true };
 
 impl Kernels {
-    /// Compiles every pass (errors are caught by the caller's error scope).
-    pub fn new(device: &wgpu::Device) -> Self {
-        Self { kernels: Pass::ALL.iter().map(|&p| compile(device, p)).collect() }
+    pub fn new() -> Self {
+        Self::default()
     }
 
-    pub fn get(&self, pass: Pass) -> &Kernel {
-        &self.kernels[Pass::ALL.iter().position(|&p| p == pass).unwrap_or(0)]
+    /// `pass` specialised for `terms` (compiled now if it is the first use;
+    /// errors are caught by the caller's error scope).
+    pub fn get(&self, device: &wgpu::Device, pass: Pass, terms: Terms) -> Arc<Kernel> {
+        // Passes without force terms share one build.
+        let terms = if pass.specialised() { terms } else { ALL_TERMS };
+        let mut compiled = self.compiled.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, k)) = compiled.iter().find(|(key, _)| *key == (pass, terms)) {
+            return k.clone();
+        }
+        let k = Arc::new(compile(device, pass, terms));
+        compiled.push(((pass, terms), k.clone()));
+        k
     }
 }
 
-fn compile(device: &wgpu::Device, pass: Pass) -> Kernel {
+fn compile(device: &wgpu::Device, pass: Pass, terms: Terms) -> Kernel {
     let label = pass.label();
+    let source = pass.source();
+    // Only the constants the pass declares (naming another is an error).
+    let flag = |on: bool| if on { 1.0 } else { 0.0 };
+    let constants: Vec<(&str, f64)> =
+        [("DAMPED", flag(terms.damping)), ("BENDING", flag(terms.bending)), ("GRAVITY", flag(terms.gravity))]
+            .into_iter()
+            .filter(|(name, _)| source.contains(&format!("override {name}:")))
+            .collect();
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(label),
-        source: wgpu::ShaderSource::Wgsl(pass.source().into()),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
     });
     let storage = |binding: u32, read_only: bool| wgpu::BindGroupLayoutEntry {
         binding,
@@ -213,7 +243,7 @@ fn compile(device: &wgpu::Device, pass: Pass) -> Kernel {
         layout: Some(&pipeline_layout),
         module: &module,
         entry_point: Some("main"),
-        compilation_options: Default::default(),
+        compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
         cache: None,
     });
     Kernel { pipeline, layout }

@@ -124,7 +124,7 @@ pub(crate) fn compile(
 
 /// Bind groups of every pass a model uses, over one fields buffer and one uniform buffer.
 pub(crate) struct Launcher {
-    groups: Vec<(Pass, wgpu::BindGroup)>,
+    groups: Vec<(Pass, std::sync::Arc<crate::kernels::Kernel>, wgpu::BindGroup)>,
     uniforms: wgpu::Buffer,
     max_groups: u32,
 }
@@ -146,7 +146,7 @@ impl Launcher {
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let mut groups = Vec::new();
         for &pass in model.passes().iter().chain(&[Pass::Update]) {
-            let kernel = gpu.kernels().get(pass);
+            let kernel = gpu.kernels().get(device, pass, model.terms);
             let inputs = model.inputs(pass);
             let mut entries = vec![wgpu::BindGroupEntry {
                 binding: 0,
@@ -166,7 +166,7 @@ impl Launcher {
                 layout: &kernel.layout,
                 entries: &entries,
             });
-            groups.push((pass, group));
+            groups.push((pass, kernel, group));
         }
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(crate::GpuError::Validation(format!("binding the passes: {e}")));
@@ -180,13 +180,13 @@ impl Launcher {
     }
 
     /// Records the dispatches into an open compute pass.
-    pub fn record(&self, gpu: &Gpu, pass: &mut wgpu::ComputePass<'_>, dispatches: &[Dispatch]) {
+    pub fn record(&self, pass: &mut wgpu::ComputePass<'_>, dispatches: &[Dispatch]) {
         for d in dispatches {
             if d.threads == 0 {
                 continue;
             }
-            let Some((_, group)) = self.groups.iter().find(|(p, _)| *p == d.pass) else { continue };
-            pass.set_pipeline(&gpu.kernels().get(d.pass).pipeline);
+            let Some((_, kernel, group)) = self.groups.iter().find(|(p, _, _)| *p == d.pass) else { continue };
+            pass.set_pipeline(&kernel.pipeline);
             pass.set_bind_group(0, group, &[(d.slot as u64 * SLOT) as u32]);
             let (x, y) = tile(d.threads, self.max_groups);
             pass.dispatch_workgroups(x, y, 1);

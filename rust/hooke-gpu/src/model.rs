@@ -142,6 +142,8 @@ pub(crate) struct DeviceModel {
     pub springs: usize,
     /// The model version this upload belongs to.
     pub version: u64,
+    /// The force terms the model has (each force pass is compiled for them).
+    pub terms: hooke::force::Terms,
     gravity: [f32; 4],
     inv_mass: wgpu::Buffer,
     topo: Topology,
@@ -212,6 +214,7 @@ impl DeviceModel {
             layout,
             springs: model.spring_count(),
             version: model.version,
+            terms: hooke::force::Terms::of(model),
             gravity: [g[0], g[1], g[2], 0.0],
             inv_mass,
             topo,

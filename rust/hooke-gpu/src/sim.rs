@@ -249,7 +249,7 @@ impl GpuSimulation {
                     .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("steps"), timestamp_writes: None });
                 for _ in 0..batch {
                     let plan = if self.accel_valid { &self.steady } else { &self.first };
-                    self.launcher.record(&self.gpu, &mut pass, plan);
+                    self.launcher.record(&mut pass, plan);
                     // Only velocity Verlet carries an acceleration; the first variant evaluates it.
                     self.accel_valid = true;
                     self.time += self.dt as f64;

@@ -89,3 +89,60 @@ fn batching_does_not_change_the_result() {
         assert!((sa.time - 50.0 * a.dt()).abs() < 1e-12);
     }
 }
+
+/// The passes compiled without the dashpot, bending or gravity terms (WGSL
+/// `override` constants) move the nodes as the CPU's specialised kernels do.
+#[test]
+fn passes_specialised_for_zero_terms_match_serial() {
+    let Some(gpu) = common::gpu() else { return };
+    let shaken = |mut scene: hooke::Scene<f32>| {
+        // A swirl of initial velocities (free nodes: pins never move), so a
+        // scene without gravity moves too.
+        for i in (0..scene.initial.node_count()).filter(|&i| scene.model.node_inv_mass[i] > 0.0) {
+            let p = scene.initial.pos.get(i);
+            scene.initial.vel.set(i, [(3.0 * p[2]).sin() * 0.3, (5.0 * p[0]).cos() * 0.3, 0.1]);
+        }
+        scene
+    };
+    let cloth = |damping: f64, bending: f64, gravity: f64| {
+        let mut spec = hooke::ClothSpec::new(40, 30);
+        (spec.damping, spec.bending_k, spec.gravity) = (damping, bending, [0.0, -gravity, 0.0]);
+        shaken(spec.build::<f32>().expect("cloth"))
+    };
+    let sphere = |damping: f64| {
+        let mut spec = hooke::TetSpec::shape(Shape::Sphere, Resolution::Small);
+        spec.material.damping = damping;
+        shaken(spec.build::<f32>().expect("sphere"))
+    };
+    let cases = [
+        ("cloth, no damping", cloth(0.0, 10.0, 9.81), &ForceLayout::ALL[..]),
+        ("cloth, no bending", cloth(0.002, 0.0, 9.81), &ForceLayout::ALL[..]),
+        ("cloth, no gravity", cloth(0.002, 10.0, 0.0), &ForceLayout::ALL[..]),
+        ("cloth, none of the three", cloth(0.0, 0.0, 0.0), &ForceLayout::ALL[..]),
+        ("sphere, no damping", sphere(0.0), &[ForceLayout::Gather, ForceLayout::Pairs][..]),
+    ];
+    for (name, scene, layouts) in cases {
+        let mut serial =
+            hooke::Simulation::new(scene.clone(), IntegratorKind::Euler, Box::new(hooke::Cpu::serial()), None)
+                .expect("serial");
+        serial.set_sleep(None);
+        for _ in 0..common::STEPS {
+            serial.step();
+        }
+        let want = serial.state().pos.clone();
+        let moved = (0..want.len()).map(|i| (want.get(i)[0] - scene.initial.pos.get(i)[0]).abs()).fold(0.0, f64::max);
+        assert!(moved > 1e-3, "{name}: the scene moves ({moved} m)");
+        for &layout in layouts {
+            let options = SimOptions { layout: Some(layout), ..SimOptions::default() };
+            let mut sim = GpuSimulation::new(&gpu, &scene, IntegratorKind::Euler, options).expect("gpu");
+            sim.run(common::STEPS).expect("run");
+            let got = sim.positions().expect("readback");
+            let worst = (0..want.len())
+                .flat_map(|i| (0..3).map(move |c| (i, c)))
+                .map(|(i, c)| (got.get(i)[c] - want.get(i)[c]).abs())
+                .fold(0.0, f64::max);
+            eprintln!("{name} {}: max |Δx| {worst:.2e} m", layout.name());
+            assert!(worst < 1e-5, "{name} {}: max |Δx| {worst} m", layout.name());
+        }
+    }
+}
