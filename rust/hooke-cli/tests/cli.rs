@@ -1,30 +1,10 @@
 //! End-to-end tests of the `hooke` command: the JSON contract and every bad input.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn hooke(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hooke")).args(args).env("RUST_BACKTRACE", "0").output().expect("run hooke")
-}
+mod common;
 
-fn json_lines(out: &Output) -> Vec<serde_json::Value> {
-    assert!(out.status.success(), "failed: {}", String::from_utf8_lossy(&out.stderr));
-    String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .map(|l| serde_json::from_str(l).expect("one JSON object a line"))
-        .collect()
-}
-
-/// Asserts exit status 2 and a message containing every `needle`.
-fn fails_with(args: &[&str], needles: &[&str]) {
-    let out = hooke(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: expected exit 2, got {:?}; stderr: {err}", out.status.code());
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: stderr lacks {n:?}: {err}");
-    }
-    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
-}
+use common::{fails_with, hooke, json_lines};
 
 #[test]
 fn bench_json_has_the_contract_fields_and_the_reference_sum() {
@@ -230,4 +210,50 @@ fn tetgen_meshes_run_and_bad_files_name_file_and_line() {
     let lonely = write(&d, "lonely.node", NODE);
     fails_with(&["bench", "--mesh", lonely.to_str().unwrap()], &["lonely.ele"]);
     std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn bench_reports_the_work_it_skips() {
+    let moving = &json_lines(&hooke(&["bench", "--scene", "drop", "--size", "3858", "--steps", "20", "--json"]))[0];
+    let nodes = moving["nodes"].as_u64().unwrap();
+    assert_eq!(moving["bodies"], 2);
+    assert_eq!(moving["sleeping_bodies"], 0);
+    assert_eq!(moving["nodes_integrated"].as_u64(), Some(nodes));
+    assert_eq!(moving["collision_tests"].as_u64(), Some(nodes));
+    assert_eq!(moving["springs_evaluated"], moving["springs"]);
+    let args = ["bench", "--scene", "drop", "--size", "3858", "--steps", "20", "--settle", "4", "--json"];
+    let rest = &json_lines(&hooke(&args))[0];
+    assert_eq!(rest["sleeping_bodies"], 2, "{rest}");
+    for k in ["springs_evaluated", "nodes_integrated", "collision_tests"] {
+        assert_eq!(rest[k], 0, "{k} at rest");
+    }
+    // The check sums come before settling, so they are the contract's.
+    assert_eq!(rest["sum_y"], moving["sum_y"]);
+    let awake = &json_lines(&hooke(&[&args[..], &["--no-sleep"]].concat()))[0];
+    assert_eq!(awake["sleeping_bodies"], 0);
+    assert_eq!(awake["nodes_integrated"].as_u64(), Some(nodes));
+    // A cloth without a floor makes no floor tests and never integrates its two pins;
+    // bending 0 removes the 2 (w-2) h bending springs of a square.
+    let cloth = &json_lines(&hooke(&["bench", "--size", "30x30", "--steps", "5", "--json"]))[0];
+    assert_eq!(cloth["collision_tests"], 0);
+    assert_eq!(cloth["nodes_integrated"], 898);
+    let flat = &json_lines(&hooke(&["bench", "--size", "30x30", "--steps", "5", "--bending", "0", "--json"]))[0];
+    let bending = 2 * 28 * 30;
+    assert_eq!(flat["springs_evaluated"].as_u64().unwrap(), cloth["springs_evaluated"].as_u64().unwrap() - bending);
+    let surface =
+        &json_lines(&hooke(&["bench", "--scene", "sphere", "--steps", "5", "--contact", "surface", "--json"]))[0];
+    let tests = surface["collision_tests"].as_u64().unwrap();
+    assert!(tests > 0 && tests < surface["nodes"].as_u64().unwrap(), "surface tests {tests}");
+}
+
+#[test]
+fn bad_skip_options_exit_2_naming_the_option() {
+    fails_with(&["bench", "--scene", "box", "--bending", "0"], &["--bending", "cloth"]);
+    fails_with(&["bench", "--contact", "surface"], &["--contact", "tet bodies"]);
+    fails_with(&["bench", "--scene", "box", "--contact", "maybe"], &["--contact", "all or surface"]);
+    fails_with(&["bench", "--settle", "-1"], &["--settle"]);
+    fails_with(&["bench", "--settle", "NaN"], &["--settle"]);
+    fails_with(&["bench", "--gravity", "inf"], &["--gravity"]);
+    fails_with(&["bench", "--drag", "-1"], &["drag"]);
+    fails_with(&["bench", "--bending", "-5"], &["bending"]);
 }

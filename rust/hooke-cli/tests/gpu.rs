@@ -2,42 +2,16 @@
 //! adapter's name, sums that match serial, unsupported pairs, a missing
 //! adapter. Skips with a message where no adapter exists, except under `CI=true`.
 
-use std::process::{Command, Output};
+mod common;
 
-fn hooke_env(args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_hooke"));
-    cmd.args(args).env("RUST_BACKTRACE", "0");
-    for (k, v) in env {
-        cmd.env(k, v);
-    }
-    cmd.output().expect("run hooke")
-}
-
-fn hooke(args: &[&str]) -> Output {
-    hooke_env(args, &[])
-}
-
-fn json_lines(out: &Output) -> Vec<serde_json::Value> {
-    assert!(out.status.success(), "failed: {}", String::from_utf8_lossy(&out.stderr));
-    String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .map(|l| serde_json::from_str(l).expect("one JSON object a line"))
-        .collect()
-}
+use common::{hooke, hooke_env, json_lines};
 
 /// Whether an adapter exists (probed through the command itself).
 fn have_gpu() -> bool {
-    let out = hooke(&["bench", "--backend", "gpu", "--size", "5x5", "--steps", "1", "--check-steps", "1", "--json"]);
-    if out.status.success() {
-        return true;
-    }
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
-    assert!(err.contains("no GPU adapter"), "gpu failed for another reason: {err}");
-    if std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!("CI=true and no GPU adapter: {err}");
-    }
-    eprintln!("skipping GPU CLI test: {err}");
-    false
+    common::gpu_present(
+        &["bench", "--backend", "gpu", "--size", "5x5", "--steps", "1", "--check-steps", "1", "--json"],
+        "GPU CLI",
+    )
 }
 
 #[test]

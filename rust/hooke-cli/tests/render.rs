@@ -3,20 +3,9 @@
 //! no adapter is a clear message. Skips where no adapter exists, except
 //! under `CI=true`.
 
-use std::process::{Command, Output};
+mod common;
 
-fn hooke_env(args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_hooke"));
-    cmd.args(args).env("RUST_BACKTRACE", "0");
-    for (k, v) in env {
-        cmd.env(k, v);
-    }
-    cmd.output().expect("run hooke")
-}
-
-fn hooke(args: &[&str]) -> Output {
-    hooke_env(args, &[])
-}
+use common::{hooke, hooke_env};
 
 fn out_dir() -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("hooke-render-test-{}", std::process::id()));
@@ -27,17 +16,10 @@ fn out_dir() -> std::path::PathBuf {
 /// Whether an adapter exists (probed through the command itself).
 fn have_gpu() -> bool {
     let png = out_dir().join("probe.png");
-    let out = hooke(&["render", "--size", "4x4", "--width", "8", "--height", "8", "--out", png.to_str().unwrap()]);
-    if out.status.success() {
-        return true;
-    }
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
-    assert!(err.contains("no GPU adapter"), "render failed for another reason: {err}");
-    if std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!("CI=true and no GPU adapter: {err}");
-    }
-    eprintln!("skipping render CLI test: {err}");
-    false
+    common::gpu_present(
+        &["render", "--size", "4x4", "--width", "8", "--height", "8", "--out", png.to_str().unwrap()],
+        "render CLI",
+    )
 }
 
 /// Decodes a PNG into (width, height, RGBA8 pixels).

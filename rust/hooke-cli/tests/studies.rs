@@ -1,19 +1,9 @@
 //! End-to-end tests of `hooke accuracy` and `hooke stability`: the `--json`
 //! contracts, the files they write, and bad options (exit 2).
 
-use std::process::{Command, Output};
+mod common;
 
-fn hooke(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hooke")).args(args).env("RUST_BACKTRACE", "0").output().expect("run hooke")
-}
-
-fn json_lines(out: &Output) -> Vec<serde_json::Value> {
-    assert!(out.status.success(), "failed: {}", String::from_utf8_lossy(&out.stderr));
-    String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .map(|l| serde_json::from_str(l).expect("one JSON object a line"))
-        .collect()
-}
+use common::{hooke, json_lines};
 
 fn out_dir(name: &str) -> String {
     let d = std::env::temp_dir().join(format!("hooke-studies-{name}-{}", std::process::id()));

@@ -118,6 +118,26 @@ pub const DEFAULT_FRAME_TIME: f64 = 1.0 / 60.0;
 pub const MAX_STEPS_PER_FRAME: f64 = 100_000.0;
 
 impl SceneConfig {
+    /// A config with every optional field at its default (for Rust callers;
+    /// Kotlin and Swift get the same from the record's default arguments).
+    pub fn new(model: ModelKind, resolution: &str, integrator: Integrator, backend: Backend) -> Self {
+        Self {
+            model,
+            resolution: resolution.into(),
+            integrator,
+            backend,
+            threads: None,
+            stiffness: None,
+            damping: None,
+            density: None,
+            drag: None,
+            gravity: None,
+            dt: None,
+            frame_time: None,
+            report_energy: true,
+        }
+    }
+
     /// The resolution, or the model's default when empty.
     pub fn resolution_or_default(&self) -> &str {
         let r = self.resolution.trim();

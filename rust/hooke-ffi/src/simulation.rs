@@ -621,21 +621,7 @@ mod tests {
 
     #[test]
     fn after_a_panic_calls_fail_typed_until_reset_rebuilds() {
-        let config = SceneConfig {
-            model: ModelKind::Cloth,
-            resolution: "8x8".into(),
-            integrator: Integrator::Euler,
-            backend: Backend::Serial,
-            threads: None,
-            stiffness: None,
-            damping: None,
-            density: None,
-            drag: None,
-            gravity: None,
-            dt: None,
-            frame_time: None,
-            report_energy: true,
-        };
+        let config = SceneConfig::new(ModelKind::Cloth, "8x8", Integrator::Euler, Backend::Serial);
         let sim = Simulation::new(config).unwrap();
         sim.step(1).unwrap();
         // A panic while the lock is held, as a bug inside a call would leave it.

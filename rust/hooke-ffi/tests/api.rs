@@ -5,21 +5,7 @@ use std::sync::Arc;
 use hooke_ffi::{Backend, HookeError, Integrator, ModelKind, SceneConfig, Simulation, Vector3, available_backends};
 
 fn config(model: ModelKind, resolution: &str) -> SceneConfig {
-    SceneConfig {
-        model,
-        resolution: resolution.into(),
-        integrator: Integrator::Euler,
-        backend: Backend::Serial,
-        threads: None,
-        stiffness: None,
-        damping: None,
-        density: None,
-        drag: None,
-        gravity: None,
-        dt: None,
-        frame_time: None,
-        report_energy: true,
-    }
+    SceneConfig::new(model, resolution, Integrator::Euler, Backend::Serial)
 }
 
 fn floats(bytes: &[u8]) -> Vec<f32> {

@@ -6,21 +6,7 @@
 use hooke_ffi::{Backend, HookeError, Integrator, ModelKind, Renderer, SceneConfig, Simulation, available_backends};
 
 fn config(model: ModelKind, resolution: &str, integrator: Integrator, backend: Backend) -> SceneConfig {
-    SceneConfig {
-        model,
-        resolution: resolution.into(),
-        integrator,
-        backend,
-        threads: Some(2),
-        stiffness: None,
-        damping: None,
-        density: None,
-        drag: None,
-        gravity: None,
-        dt: None,
-        frame_time: None,
-        report_energy: true,
-    }
+    SceneConfig { threads: Some(2), ..SceneConfig::new(model, resolution, integrator, backend) }
 }
 
 fn floats(bytes: &[u8]) -> Vec<f32> {
