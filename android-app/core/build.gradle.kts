@@ -30,8 +30,8 @@ val hostLibDir = repo.dir("target/release")
 val bindings: SourceSet = sourceSets.create("bindings")
 kotlin.sourceSets.named("bindings") { kotlin.srcDir(bindingsDir) }
 
-// The renderer's driver and its offscreen tests (scripts/test-jvm.sh compiles them once the
-// bindings export Renderer; the app needs them anyway).
+// The renderer's driver and its offscreen tests (kept apart from the rest; scripts/test-jvm.sh
+// compiles them too).
 kotlin.sourceSets.named("main") { kotlin.srcDir("src/renderer/kotlin") }
 kotlin.sourceSets.named("test") { kotlin.srcDir("src/rendererTest/kotlin") }
 

@@ -6,14 +6,11 @@
 # Usage: android-app/scripts/test-jvm.sh [LIB_DIR] [BINDINGS_DIR]
 #        (defaults: target/release, target/bindings/kotlin; `make test-android-core` passes both)
 # Env:   HOOKE_CACHE (default $HOME/.cache/hooke), KOTLIN_VERSION (default 2.4.20): the same
-#        cached kotlinc as tests/kotlin/run.sh.
+#        cached kotlinc as tests/kotlin/run.sh (scripts/kotlin-env.sh).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 LIB_DIR=$(realpath "${1:-target/release}")
 BINDINGS=${2:-target/bindings/kotlin}
-CACHE=${HOOKE_CACHE:-$HOME/.cache/hooke}
-KOTLIN_VERSION=${KOTLIN_VERSION:-2.4.20}
-KOTLIN_HOME=$CACHE/kotlin-compiler-$KOTLIN_VERSION
 CORE=android-app/core/src
 PAPER_JSON=rust/hooke-cli/src/hong2016-tables.json
 OUT=target/android-core-tests
@@ -24,34 +21,12 @@ say() { echo "test-android-core: $*"; }
 [[ -n $(find "$BINDINGS" -name '*.kt' 2>/dev/null) ]] || { say "no bindings in $BINDINGS (make bindings)"; exit 1; }
 [[ -f $PAPER_JSON ]] || { say "$PAPER_JSON missing"; exit 1; }
 
-if [[ ! -x $KOTLIN_HOME/bin/kotlinc-jvm ]]; then
-    command -v npm >/dev/null || { say "npm not found (needed once to fetch kotlin-compiler@$KOTLIN_VERSION)"; exit 1; }
-    say "fetching kotlin-compiler@$KOTLIN_VERSION from npm into $KOTLIN_HOME"
-    mkdir -p "$CACHE"
-    tmp=$(mktemp -d "$CACHE/kotlin.XXXXXX")
-    (cd "$tmp" && npm pack --silent "kotlin-compiler@$KOTLIN_VERSION" >/dev/null && tar xzf kotlin-compiler-*.tgz)
-    chmod +x "$tmp"/package/bin/*
-    rm -rf "$KOTLIN_HOME" && mv "$tmp/package" "$KOTLIN_HOME" && rm -rf "$tmp"
-fi
-JARS=/usr/share/java
-if [[ ! -f $JARS/jna.jar || ! -f $JARS/junit4.jar || ! -f $JARS/hamcrest.jar ]]; then
-    say "installing JNA and JUnit 4 (apt-get install libjna-java junit4)"
-    apt-get install -y -q libjna-java junit4 >/dev/null || { apt-get update -q >/dev/null && apt-get install -y -q libjna-java junit4 >/dev/null; }
-fi
-command -v java >/dev/null || { say "java not found (apt-get install default-jdk-headless)"; exit 1; }
-
-KLIB=$KOTLIN_HOME/lib
-CP=$JARS/jna.jar:$JARS/junit4.jar:$JARS/hamcrest.jar:$KLIB/kotlin-test.jar:$KLIB/kotlin-test-junit.jar
+# kotlinc, JNA and JUnit (KOTLIN_HOME, KLIB, CP), shared with tests/kotlin/run.sh.
+source scripts/kotlin-env.sh
 rm -rf "$OUT" && mkdir -p "$OUT/resources"
 # The paper's tables: the one JSON file `hooke paper` embeds, a classpath resource here as in Gradle.
 cp "$PAPER_JSON" "$OUT/resources/"
-DIRS=("$CORE/main/kotlin" "$CORE/test/kotlin")
-# The renderer's driver (and its offscreen tests) once the bindings export Renderer.
-if grep -rq --include='*.kt' '^open class Renderer\b' "$BINDINGS"; then
-    DIRS+=("$CORE/renderer/kotlin" "$CORE/rendererTest/kotlin")
-else
-    say "the bindings have no Renderer yet: RendererDriver and its tests left out"
-fi
+DIRS=("$CORE/main/kotlin" "$CORE/test/kotlin" "$CORE/renderer/kotlin" "$CORE/rendererTest/kotlin")
 mapfile -t SOURCES < <(find "$BINDINGS" "${DIRS[@]}" -name '*.kt' | sort)
 mapfile -t TESTS < <(find "${DIRS[@]}" -name '*Test.kt' -exec grep -ohE '^class [A-Za-z]+Test\b' {} + |
     awk '{print "dev.hooke.core." $2}' | sort)
