@@ -31,19 +31,12 @@ struct Params {
     gravity: vec4<f32>, // m/s², xyz
 }
 
-// Fixed per pipeline from the model, like DAMPED in spring.wgsl.
-override GRAVITY: bool = true;
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> node_inv_mass: array<f32>;
 @group(0) @binding(2) var<storage, read> node_first: array<u32>;
 @group(0) @binding(3) var<storage, read> entries: array<Entry>;
 @group(0) @binding(4) var<storage, read_write> fields: array<f32>;
-
-fn load(field: u32, i: u32) -> vec3<f32> {
-    let s = params.stride;
-    return vec3<f32>(fields[field + i], fields[field + s + i], fields[field + 2u * s + i]);
-}
 
 // spring_force comes from shaders/spring.wgsl, prepended when the pass is built.
 
@@ -65,15 +58,5 @@ fn main(
         let s = entries[e];
         f += spring_force(load(params.x, s.other) - xi, relative_velocity(params.v, s.other, vi), s.k, s.rest, s.c);
     }
-    // Pinned nodes (inverse mass 0) do not accelerate.
-    let im = node_inv_mass[i];
-    var a = vec3<f32>(0.0);
-    if im > 0.0 {
-        a = im * f;
-        if GRAVITY { a += params.gravity.xyz; }
-    }
-    let st = params.stride;
-    fields[params.out + i] = a.x;
-    fields[params.out + st + i] = a.y;
-    fields[params.out + 2u * st + i] = a.z;
+    store_accel(i, f);
 }

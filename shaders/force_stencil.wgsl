@@ -35,18 +35,12 @@ struct Params {
     bending: Family,
 }
 
-// Fixed per pipeline from the model, like DAMPED in spring.wgsl.
+// Fixed per pipeline from the model, like DAMPED in spring.wgsl (GRAVITY: accel.wgsl).
 override BENDING: bool = true;
-override GRAVITY: bool = true;
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> node_inv_mass: array<f32>;
 @group(0) @binding(2) var<storage, read_write> fields: array<f32>;
-
-fn load(field: u32, i: u32) -> vec3<f32> {
-    let s = params.stride;
-    return vec3<f32>(fields[field + i], fields[field + s + i], fields[field + 2u * s + i]);
-}
 
 // One stencil family's spring; spring_force comes from shaders/spring.wgsl.
 fn family_force(d: vec3<f32>, dv: vec3<f32>, p: Family) -> vec3<f32> {
@@ -93,15 +87,5 @@ fn main(
         if cj + 2u < h { f += pull(i + 2u * w, xi, vi, params.bending); }
         if cj >= 2u { f += pull(i - 2u * w, xi, vi, params.bending); }
     }
-    // Pinned nodes (inverse mass 0) do not accelerate.
-    let im = node_inv_mass[i];
-    var a = vec3<f32>(0.0);
-    if im > 0.0 {
-        a = im * f;
-        if GRAVITY { a += params.gravity.xyz; }
-    }
-    let s = params.stride;
-    fields[params.out + i] = a.x;
-    fields[params.out + s + i] = a.y;
-    fields[params.out + 2u * s + i] = a.z;
+    store_accel(i, f);
 }

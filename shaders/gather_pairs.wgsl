@@ -29,8 +29,6 @@ const INCIDENCE_B: u32 = 0x80000000u;
 @group(0) @binding(2) var<storage, read> node_first: array<u32>;
 @group(0) @binding(3) var<storage, read> incidence: array<u32>;
 
-// Fixed per pipeline from the model (rust/hooke-gpu/src/kernels.rs).
-override GRAVITY: bool = true;
 @group(0) @binding(4) var<storage, read_write> fields: array<f32>;
 
 @compute @workgroup_size(64)
@@ -51,15 +49,5 @@ fn main(
         let sign = select(1.0, -1.0, (entry & INCIDENCE_B) != 0u);
         f += sign * vec3<f32>(fields[s], fields[s + fs], fields[s + 2u * fs]);
     }
-    // Pinned nodes (inverse mass 0) do not accelerate.
-    let im = node_inv_mass[i];
-    var a = vec3<f32>(0.0);
-    if im > 0.0 {
-        a = im * f;
-        if GRAVITY { a += params.gravity.xyz; }
-    }
-    let st = params.stride;
-    fields[params.out + i] = a.x;
-    fields[params.out + st + i] = a.y;
-    fields[params.out + 2u * st + i] = a.z;
+    store_accel(i, f);
 }

@@ -1,6 +1,7 @@
-// The spring force shared by the force passes (mirrors hooke::force::spring_force).
-// rust/hooke-gpu/src/kernels.rs prepends this file to force_stencil.wgsl,
-// force_gather.wgsl and spring_pairs.wgsl, so the three cannot drift apart.
+// The spring force and node loads shared by the force passes (mirrors
+// hooke::force::spring_force). rust/hooke-gpu/src/kernels.rs prepends this file to
+// force_stencil.wgsl, force_gather.wgsl and spring_pairs.wgsl, so the three cannot
+// drift apart. It uses the pass's own `params` (stride) and `fields` bindings.
 
 // Set per pipeline from the model (rust/hooke-gpu/src/kernels.rs): false when no
 // spring has a dashpot, so the passes neither load velocities nor add the term
@@ -29,3 +30,8 @@ fn relative_velocity(v_field: u32, o: u32, vi: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(0.0);
 }
 
+// Component c of node i of the field starting at element `field` is fields[field + c * stride + i].
+fn load(field: u32, i: u32) -> vec3<f32> {
+    let s = params.stride;
+    return vec3<f32>(fields[field + i], fields[field + s + i], fields[field + 2u * s + i]);
+}

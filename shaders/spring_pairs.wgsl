@@ -32,11 +32,6 @@ struct Params {
 @group(0) @binding(1) var<storage, read> springs: array<Spring>;
 @group(0) @binding(2) var<storage, read_write> fields: array<f32>;
 
-fn load(field: u32, i: u32) -> vec3<f32> {
-    let s = params.stride;
-    return vec3<f32>(fields[field + i], fields[field + s + i], fields[field + 2u * s + i]);
-}
-
 // spring_force comes from shaders/spring.wgsl, prepended when the pass is built.
 
 @compute @workgroup_size(64)

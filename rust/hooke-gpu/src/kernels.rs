@@ -20,13 +20,21 @@ pub(crate) const SLOT: u64 = 256;
 
 /// The shaders, one file per pass.
 pub(crate) mod source {
-    pub const FORCE_STENCIL: &str =
-        concat!(include_str!("../../../shaders/spring.wgsl"), include_str!("../../../shaders/force_stencil.wgsl"));
-    pub const FORCE_GATHER: &str =
-        concat!(include_str!("../../../shaders/spring.wgsl"), include_str!("../../../shaders/force_gather.wgsl"));
+    // Shared pieces first: the spring force and node loads, the acceleration write.
+    pub const FORCE_STENCIL: &str = concat!(
+        include_str!("../../../shaders/spring.wgsl"),
+        include_str!("../../../shaders/accel.wgsl"),
+        include_str!("../../../shaders/force_stencil.wgsl")
+    );
+    pub const FORCE_GATHER: &str = concat!(
+        include_str!("../../../shaders/spring.wgsl"),
+        include_str!("../../../shaders/accel.wgsl"),
+        include_str!("../../../shaders/force_gather.wgsl")
+    );
     pub const SPRING_PAIRS: &str =
         concat!(include_str!("../../../shaders/spring.wgsl"), include_str!("../../../shaders/spring_pairs.wgsl"));
-    pub const GATHER_PAIRS: &str = include_str!("../../../shaders/gather_pairs.wgsl");
+    pub const GATHER_PAIRS: &str =
+        concat!(include_str!("../../../shaders/accel.wgsl"), include_str!("../../../shaders/gather_pairs.wgsl"));
     pub const UPDATE: &str = include_str!("../../../shaders/update.wgsl");
 }
 
