@@ -14,7 +14,7 @@ struct SimulationScreen: View {
             MetalView(model: model)
                 .ignoresSafeArea(edges: [.top, .horizontal])
             VStack(alignment: .leading, spacing: 8) {
-                TimingOverlay(statistics: model.snapshot.statistics, state: state)
+                TimingOverlay(statistics: model.snapshot.statistics, state: state, lastReport: model.snapshot.lastReport)
                 if let problem = model.rendererProblem {
                     Banner(text: problem, systemImage: "display.trianglebadge.exclamationmark")
                         .accessibilityIdentifier("banner.renderer")
@@ -182,6 +182,7 @@ struct DtLabel: View {
 struct TimingOverlay: View {
     var statistics: TimingStatistics
     var state: ScreenState
+    var lastReport: StepReport?
 
     var body: some View {
         VStack(alignment: .leading, spacing: 2) {
@@ -197,6 +198,9 @@ struct TimingOverlay: View {
                 Text("FPS \(Format.fps(statistics.fps))")
                     .accessibilityIdentifier("overlay.fps")
                 if let r = statistics.renderMs { Text("draw \(Format.ms(r.mean)) ms") }
+            }
+            if let report = lastReport {
+                Text(Format.work(report)).accessibilityIdentifier("overlay.work")
             }
             HistoryPlotView(values: statistics.history, capacity: statistics.window)
                 .frame(width: 180, height: 44)

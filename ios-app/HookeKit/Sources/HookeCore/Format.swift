@@ -1,6 +1,7 @@
 // Numbers as the overlay and the tables print them, and a text table rendered as markdown
 // (to share) or as aligned plain text (monospaced).
 import Foundation
+import Hooke
 
 public enum Format {
     /// ms with the CLI's precision (`hooke paper`): 0 decimals from 100 ms, 2 from 1 ms,
@@ -35,6 +36,13 @@ public enum Format {
     public static func speedup(_ value: Double?) -> String {
         guard let v = value, v.isFinite, v > 0 else { return "–" }
         return v >= 10 ? String(format: "%.0f×", v) : String(format: "%.1f×", v)
+    }
+
+    /// The work line of a step report: springs, nodes and floor tests per step, and the
+    /// bodies asleep (what the scene skips shows here).
+    public static func work(_ r: StepReport) -> String {
+        "per step: \(grouped(Int(r.springsEvaluated))) springs · \(grouped(Int(r.nodesIntegrated))) nodes · "
+            + "\(grouped(Int(r.collisionTests))) floor tests · \(r.sleepingBodies)/\(r.bodies) asleep"
     }
 
     /// An integer with groups of three digits separated by spaces ("2 094 002").

@@ -72,6 +72,8 @@ final class SessionTests: XCTestCase {
         // One frame is 1/60 s of simulated time in steps of dt.
         XCTAssertEqual(Double(report.steps), (1.0 / 60 / dt).rounded(), accuracy: 1)
         XCTAssertEqual(report.simTime, 3.0 / 60, accuracy: dt / 2 + 1e-9)
+        // The work line: every spring, every node but the two pins, no floor, awake.
+        XCTAssertEqual(Format.work(report), "per step: 14 502 springs · 2 498 nodes · 0 floor tests · 0/1 asleep")
         XCTAssertEqual(snap.statistics.history.count, 3)
         XCTAssertEqual(snap.statistics.totalMs?.count, 3)
         XCTAssertTrue(snap.statistics.totalMs!.min > 0)

@@ -116,6 +116,7 @@ private fun TimingOverlay(state: ScreenState, modifier: Modifier) {
                 Text(TimingFormat.integrate(t), style = style, modifier = Modifier.testTag("timing-integrate"))
                 Text(TimingFormat.total(t), style = style, modifier = Modifier.testTag("timing-total"))
                 Text(TimingFormat.rates(t), style = style, modifier = Modifier.testTag("timing-rate"))
+                state.scene?.work?.let { Text(TimingFormat.work(it), style = style, modifier = Modifier.testTag("timing-work")) }
                 HistoryPlot(t.history, Modifier.padding(top = 4.dp).size(180.dp, 40.dp))
             }
         }

@@ -80,7 +80,29 @@ sealed class ScreenError {
 }
 
 /** The scene as built: counts and the time step in use. */
-data class SceneInfo(val nodes: Int, val springs: Long, val triangles: Int, val dt: Double, val simTime: Double, val extent: Double)
+data class SceneInfo(
+    val nodes: Int,
+    val springs: Long,
+    val triangles: Int,
+    val dt: Double,
+    val simTime: Double,
+    val extent: Double,
+    /** What the last frame's steps did, per step (what the scene skipped shows here). */
+    val work: Work? = null,
+)
+
+/** Work per step and sleeping bodies from the last [dev.hooke.StepReport]. */
+data class Work(val springs: Long, val nodes: Long, val floorTests: Long, val sleeping: Int, val bodies: Int) {
+    companion object {
+        fun of(r: dev.hooke.StepReport) = Work(
+            springs = r.springsEvaluated.toLong(),
+            nodes = r.nodesIntegrated.toLong(),
+            floorTests = r.collisionTests.toLong(),
+            sleeping = r.sleepingBodies.toInt(),
+            bodies = r.bodies.toInt(),
+        )
+    }
+}
 
 /** Everything the simulation screen draws, as one immutable value. */
 data class ScreenState(

@@ -163,7 +163,12 @@ class SimulationSession(
         subFrames += frames
         pacer.record(report.totalMs * report.steps.toDouble(), frames)
         stats.record(report.forceMs, report.integrateMs, report.totalMs, report.steps.toLong(), nanoTime())
-        update { it.copy(timing = stats.snapshot(), scene = it.scene?.copy(simTime = report.simTime, dt = report.dt)) }
+        update {
+            it.copy(
+                timing = stats.snapshot(),
+                scene = it.scene?.copy(simTime = report.simTime, dt = report.dt, work = Work.of(report)),
+            )
+        }
         return report
     }
 

@@ -30,6 +30,12 @@ object TimingFormat {
 
     fun rates(t: TimingSnapshot) = "${rate(t.stepsPerSecond)} steps/s · ${rate(t.fps)} FPS"
 
+    /** The work line: springs, nodes and floor tests per step, and the bodies asleep. */
+    fun work(w: Work) = String.format(
+        Locale.ROOT, "per step: %,d springs · %,d nodes · %,d floor tests · %d/%d asleep",
+        w.springs, w.nodes, w.floorTests, w.sleeping, w.bodies,
+    )
+
     /** The scene line: nodes, unique springs and the time step (auto or fixed). */
     fun scene(s: SceneInfo, fixedDt: Boolean) = String.format(
         Locale.ROOT, "%,d nodes · %,d springs · dt %.2e s (%s) · t = %.2f s",

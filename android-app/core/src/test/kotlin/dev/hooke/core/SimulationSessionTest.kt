@@ -57,6 +57,8 @@ class SimulationSessionTest {
             assertEquals(60.0, t.fps, 1e-3)
             assertTrue("$t", t.total.mean > 0 && t.force.mean > 0 && t.integrate.mean > 0 && t.stepsPerSecond > 0)
             assertTrue("$t", t.force.mean + t.integrate.mean <= t.total.mean * 1.01)
+            // The work line: every spring, every node but the two pins, no floor, awake.
+            assertEquals(Work(springs = 14502, nodes = 2498, floorTests = 0, sleeping = 0, bodies = 1), s.state.scene!!.work)
             // Each display frame steps the pacer's sub-frames of 1/600 s.
             assertTrue("${s.subFrames}", s.subFrames >= 3)
             assertEquals(s.subFrames * FramePacer.SUB_FRAME, s.state.scene!!.simTime, scene.dt / 2 + 1e-9)

@@ -94,5 +94,9 @@ class TimingFormatTest {
         assertEquals("9.5", TimingFormat.rate(9.49))
         val scene = SceneInfo(nodes = 2500, springs = 14502, triangles = 4802, dt = 2.99e-4, simTime = 1.5, extent = 1.41)
         assertEquals("2,500 nodes · 14,502 springs · dt 2.99e-04 s (auto) · t = 1.50 s", TimingFormat.scene(scene, fixedDt = false))
+        assertEquals(
+            "per step: 14,502 springs · 2,498 nodes · 0 floor tests · 0/1 asleep",
+            TimingFormat.work(Work(springs = 14502, nodes = 2498, floorTests = 0, sleeping = 0, bodies = 1)),
+        )
     }
 }
