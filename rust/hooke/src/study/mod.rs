@@ -89,7 +89,9 @@ pub struct RealTime {
 
 /// Runs `scene` with `kind` at its auto step on `backend` for about `budget`
 /// of wall time (at least 10 steps after one warm-up step) and reports the
-/// real-time factor.
+/// real-time factor of the scene in motion: sleeping is off, because a body
+/// at rest costs almost nothing and the factor would then depend on how long
+/// the run lasts (README, "Skips").
 ///
 /// For `hooke paper` and the README: `real_time_factor(&scene, kind,
 /// Box::new(Cpu::serial()), Duration::from_millis(500))`.
@@ -103,6 +105,7 @@ pub fn real_time_factor<T: Real>(
     budget: Duration,
 ) -> Result<RealTime, SimError> {
     let mut sim = Simulation::with_time_step(scene.clone(), kind, backend, TimeStep::Auto)?;
+    sim.set_sleep(None);
     sim.step();
     let start = Instant::now();
     let mut steps = 0u64;
