@@ -212,19 +212,9 @@ pub fn time_steps<T: Real>(
         integrate_ms: median(&mut integ),
         evals_per_step: evals as f64 / done.max(1) as f64,
         steps: done,
-        work: Some(per_step(work, done)),
+        work: Some(work.per_step(done)),
         sleeping_bodies: Some(sim.sleeping_bodies()),
     })
-}
-
-/// Work counts as means per step, rounded.
-fn per_step(w: hooke::Work, steps: u64) -> hooke::Work {
-    let mean = |v: u64| (v as f64 / steps.max(1) as f64).round() as u64;
-    hooke::Work {
-        springs_evaluated: mean(w.springs_evaluated),
-        nodes_integrated: mean(w.nodes_integrated),
-        collision_tests: mean(w.collision_tests),
-    }
 }
 
 /// A progress bar on a terminal, nothing otherwise.

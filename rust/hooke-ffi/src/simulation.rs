@@ -480,7 +480,7 @@ impl Inner {
                 (wall, Some(times.force), Some(times.integrate), times.work)
             }
         };
-        let mean = |v: u64| if steps > 0 { (v as f64 / steps as f64).round() as u64 } else { 0 };
+        let work = work.per_step(steps);
         let per_step = |d: Duration| if steps > 0 { d.as_secs_f64() * 1e3 / steps as f64 } else { 0.0 };
         let split = |d: Option<Duration>| d.map_or(f64::NAN, per_step);
         let seconds = wall.as_secs_f64();
@@ -493,9 +493,9 @@ impl Inner {
             steps_per_second: if steps > 0 && seconds > 0.0 { steps as f64 / seconds } else { 0.0 },
             sim_time: self.time(),
             energy: if self.config.report_energy { self.sim.energy() } else { f64::NAN },
-            springs_evaluated: mean(work.springs_evaluated),
-            nodes_integrated: mean(work.nodes_integrated),
-            collision_tests: mean(work.collision_tests),
+            springs_evaluated: work.springs_evaluated,
+            nodes_integrated: work.nodes_integrated,
+            collision_tests: work.collision_tests,
             // `gpu` steps every body (no sleeping on the device).
             sleeping_bodies: if self.device.is_some() { 0 } else { self.sim.sleeping_bodies() as u32 },
             bodies: self.sim.model().bodies.len() as u32,

@@ -92,6 +92,13 @@ impl ActiveSet {
         }
     }
 
+    /// Zeroes the pinned nodes' entries of a field that gathers read at neighbours.
+    pub fn zero_fixed<T: Real>(&self, f: &mut Vec3s<T>) {
+        for &i in &self.fixed {
+            (f.x[i], f.y[i], f.z[i]) = (T::ZERO, T::ZERO, T::ZERO);
+        }
+    }
+
     /// Whether nothing needs stepping (every body asleep or pinned).
     pub fn is_empty(&self) -> bool {
         self.node_count == 0

@@ -117,6 +117,16 @@ impl Work {
         self.nodes_integrated += other.nodes_integrated;
         self.collision_tests += other.collision_tests;
     }
+
+    /// The mean per step over `steps` steps, rounded (zero for no steps).
+    pub fn per_step(self, steps: u64) -> Work {
+        let mean = |v: u64| if steps == 0 { 0 } else { (v as f64 / steps as f64).round() as u64 };
+        Work {
+            springs_evaluated: mean(self.springs_evaluated),
+            nodes_integrated: mean(self.nodes_integrated),
+            collision_tests: mean(self.collision_tests),
+        }
+    }
 }
 
 /// Time spent in each phase, and the work done, since the last `take`.

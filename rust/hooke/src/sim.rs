@@ -360,15 +360,12 @@ impl<T: Real> Simulation<T> {
         self.states[self.cur].accel_valid = false;
     }
 
-    /// Wakes every body (after a parameter change or a reset).
+    /// Wakes every body and rebuilds the active set (after a reset, a new
+    /// model, or a state stepped elsewhere).
     fn wake_all(&mut self) {
-        let was_asleep = self.rest.iter().any(|r| r.asleep);
         self.rest = vec![Rest::default(); self.scene.model.bodies.len()];
         self.unchecked_steps = 0;
-        if was_asleep || self.active.node_count() != ActiveSet::all(&self.scene.model).node_count() {
-            self.active_changed();
-        }
-        self.synced = false;
+        self.active_changed();
     }
 
     /// Wakes the bodies holding any of `nodes` (sorted).
@@ -525,9 +522,8 @@ impl<T: Real> Simulation<T> {
         if self.scene.initial.node_count() == self.states[self.cur].node_count() {
             self.states[self.cur].accel_valid = false;
             self.rebase_runaway_check();
+            // The new model may pin other nodes: wake_all rebuilds the active set.
             self.wake_all();
-            // The new model may pin other nodes: the active set is rebuilt either way.
-            self.active_changed();
         } else {
             self.reset();
         }
@@ -571,8 +567,8 @@ impl<T: Real> Simulation<T> {
             s.vel.set(i, [v[0] + impulse[0] * k, v[1] + impulse[1] * k, v[2] + impulse[2] * k]);
         }
         s.accel_valid = false;
-        // The other buffer must see the new velocities of nodes that were asleep.
-        self.synced = false;
+        // Touched nodes are active (the next step writes them) or asleep: waking
+        // their body syncs the other buffer.
         self.wake_nodes(touched.iter().map(|&(i, _)| i));
         self.rebase_runaway_check();
         touched.len()

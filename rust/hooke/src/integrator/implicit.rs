@@ -240,6 +240,11 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
             });
         }
 
+        // Passes cover active (free) nodes only; the gathers read Δv and p at
+        // pinned neighbours too, where both must be zero.
+        active.zero_fixed(&mut self.dv);
+        active.zero_fixed(&mut self.p);
+
         // 3. Right-hand side b = h M a₀ − h² K̂ v₀ (K̂ = −K, positive
         //    semi-definite), the diagonal of A, Δv rescaled (warm) or zeroed,
         //    and r = b, z = r / diag, p = z. Partials: r·z and b·(b / diag).
@@ -261,16 +266,6 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
                 let [dv, rr, zz, pp, dg] = b.split([&dvo, &ro, &zo, &po, &dgo]);
                 let (mut rz, mut bb) = (0.0f64, 0.0f64);
                 for (j, i) in r.enumerate() {
-                    if inv_mass[i] <= T::ZERO {
-                        for c in 0..3 {
-                            dv[c][j] = T::ZERO;
-                            rr[c][j] = T::ZERO;
-                            zz[c][j] = T::ZERO;
-                            pp[c][j] = T::ZERO;
-                            dg[c][j] = T::ONE;
-                        }
-                        continue;
-                    }
                     let m = T::ONE / inv_mass[i];
                     let mut kv = [T::ZERO; 3];
                     gather(list, u, coef, false, v0, i, &mut kv);
@@ -310,9 +305,6 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
                 let [rr, zz, pp] = b.split([&ro, &zo, &po]);
                 let mut s = 0.0f64;
                 for (j, i) in r.enumerate() {
-                    if inv_mass[i] <= T::ZERO {
-                        continue;
-                    }
                     let m = T::ONE / inv_mass[i];
                     let mut ad = [T::ZERO; 3];
                     gather(list, u, coef, true, dv, i, &mut ad);
@@ -342,15 +334,9 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
                 backend.pass(active.nodes(), &|b: &mut Block| {
                     let r = b.range();
                     let start = r.start;
-                    let [mut qq] = b.split([&qo]);
+                    let [qq] = b.split([&qo]);
                     let mut s = 0.0f64;
                     for (j, i) in r.enumerate() {
-                        if inv_mass[i] <= T::ZERO {
-                            for q in qq.iter_mut() {
-                                q[j] = T::ZERO;
-                            }
-                            continue;
-                        }
                         let m = T::ONE / inv_mass[i];
                         let mut ap = [T::ZERO; 3];
                         gather(list, u, coef, true, p, i, &mut ap);
