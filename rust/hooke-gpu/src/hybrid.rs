@@ -277,6 +277,12 @@ impl Backend<f32> for GpuHybrid {
         self.times.add(t);
     }
 
+    fn tasks(&mut self, count: usize, f: &(dyn Fn(usize) + Sync)) {
+        self.cpu.tasks(count, f);
+        let t = self.cpu.take_times();
+        self.times.add(t);
+    }
+
     fn take_times(&mut self) -> PhaseTimes {
         std::mem::take(&mut self.times)
     }

@@ -150,7 +150,9 @@ pub fn step(kind: IntegratorKind, dt: f32, accel_valid: bool) -> Result<Vec<Op>>
             ops.push(update(vec![copy(X, X1), axpy_sum(V, V, half, A0, 1.0, A), copy(A0, A)], true));
             ops
         }
-        IntegratorKind::Implicit => return Err(GpuError::Unsupported { integrator: kind, backend: "gpu" }),
+        IntegratorKind::Implicit | IntegratorKind::Projective(_) => {
+            return Err(GpuError::Unsupported { integrator: kind, backend: "gpu" });
+        }
     })
 }
 
@@ -195,7 +197,7 @@ mod tests {
 
     /// Every integrator with a device program (implicit Euler has none).
     fn device_kinds() -> impl Iterator<Item = IntegratorKind> {
-        IntegratorKind::ALL.into_iter().filter(|&k| k != IntegratorKind::Implicit)
+        IntegratorKind::ALL.into_iter().filter(|&k| k != IntegratorKind::Implicit && !k.is_projective())
     }
 
     #[test]

@@ -19,24 +19,37 @@ use crate::{ActiveSet, Model, Real, Vec3s};
 #[derive(Debug)]
 pub struct Block {
     range: Range<usize>,
-    contact_tests: u64,
+    work: Work,
 }
 
 impl Block {
     /// Only backends make blocks, each node once per call.
     pub(crate) fn new(range: Range<usize>) -> Self {
-        Self { range, contact_tests: 0 }
+        Self { range, work: Work::default() }
     }
 
     /// Records node-collider tests the update made on this block (the
     /// backend adds them to its [`Work`] once the update returns).
     pub fn add_contact_tests(&mut self, tests: u64) {
-        self.contact_tests += tests;
+        self.work.collision_tests += tests;
     }
 
     /// Node-collider tests recorded so far.
     pub fn contact_tests(&self) -> u64 {
-        self.contact_tests
+        self.work.collision_tests
+    }
+
+    /// Records work an element-wise pass did on this block: spring terms it
+    /// evaluated and nodes it integrated (passes that stand in for a force
+    /// evaluation, as in projective dynamics, count their own work).
+    pub fn add_work(&mut self, springs_evaluated: u64, nodes_integrated: u64) {
+        self.work.springs_evaluated += springs_evaluated;
+        self.work.nodes_integrated += nodes_integrated;
+    }
+
+    /// Work recorded on this block.
+    pub fn work(&self) -> Work {
+        self.work
     }
 
     /// The nodes of this block.
@@ -222,6 +235,13 @@ pub trait Backend<T: Real>: Send {
 
     /// Calls `f` once per block of `ranges` (sorted, disjoint: node or spring indices).
     fn pass(&mut self, ranges: &[Range<usize>], f: &Pass);
+
+    /// Runs `f(0..count)`: independent tasks (a sparse solve per body, say),
+    /// concurrently where the backend has threads. Each task must give the
+    /// same bits whichever thread runs it.
+    fn tasks(&mut self, count: usize, f: &(dyn Fn(usize) + Sync)) {
+        (0..count).for_each(f)
+    }
 
     /// Phase times accumulated since the last call, and resets them.
     fn take_times(&mut self) -> PhaseTimes;

@@ -206,13 +206,14 @@ impl<T: Real> Backend<T> for Cpu<T> {
 
     fn pass(&mut self, ranges: &[Range<usize>], f: &Pass) {
         let start = Instant::now();
-        let contacts = run_pass(&self.exec, ranges, f, self.min_parallel);
-        self.times.add(PhaseTimes {
-            force: Duration::ZERO,
-            integrate: start.elapsed(),
-            evals: 0,
-            work: Work { collision_tests: contacts, ..Work::default() },
-        });
+        let work = run_pass(&self.exec, ranges, f, self.min_parallel);
+        self.times.add(PhaseTimes { force: Duration::ZERO, integrate: start.elapsed(), evals: 0, work });
+    }
+
+    fn tasks(&mut self, count: usize, f: &(dyn Fn(usize) + Sync)) {
+        let start = Instant::now();
+        self.exec.run(count, f);
+        self.times.add(PhaseTimes { integrate: start.elapsed(), ..PhaseTimes::default() });
     }
 
     fn take_times(&mut self) -> PhaseTimes {
@@ -224,15 +225,16 @@ impl<T: Real> Backend<T> for Cpu<T> {
 const PASS_BLOCK: usize = 8192;
 
 /// Calls `f` on blocks covering `ranges`, in parallel where worth it;
-/// returns the contact tests the blocks recorded.
-pub(crate) fn run_pass(exec: &Exec, ranges: &[Range<usize>], f: &Pass, min_parallel: usize) -> u64 {
+/// returns the work the blocks recorded.
+pub(crate) fn run_pass(exec: &Exec, ranges: &[Range<usize>], f: &Pass, min_parallel: usize) -> Work {
     let chunks = Chunks::new(ranges, PASS_BLOCK);
-    let contacts = std::sync::atomic::AtomicU64::new(0);
+    let tally = SharedTally::default();
     let go = |b: usize| {
         let mut block = Block::new(chunks.get(b));
         f(&mut block);
-        if block.contact_tests() > 0 {
-            contacts.fetch_add(block.contact_tests(), std::sync::atomic::Ordering::Relaxed);
+        let work = block.work();
+        if work != Work::default() {
+            tally.add(&crate::backend::Tally { update_ns: 0, work });
         }
     };
     let n: usize = ranges.iter().map(|r| r.len()).sum();
@@ -241,5 +243,5 @@ pub(crate) fn run_pass(exec: &Exec, ranges: &[Range<usize>], f: &Pass, min_paral
     } else {
         exec.run(chunks.count(), &go)
     }
-    contacts.into_inner()
+    tally.total().work
 }

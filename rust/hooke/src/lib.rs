@@ -30,7 +30,9 @@ mod vec3s;
 pub use active::ActiveSet;
 pub use backend::{Backend, Block, Out, PhaseTimes, Work};
 pub use cpu::{BackendError, Cpu, Layout};
-pub use integrator::{ImplicitEuler, Integrator, IntegratorKind};
+pub use integrator::{
+    GlobalSolve, ImplicitEuler, Integrator, IntegratorKind, Projective, ProjectiveSettings, Scheme, SolverStats,
+};
 pub use model::{Model, Springs};
 pub use mutex::PaperMutex;
 pub use real::Real;

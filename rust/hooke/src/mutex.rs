@@ -11,7 +11,7 @@ use std::time::Instant;
 use std::ops::Range;
 
 use crate::active::Chunks;
-use crate::backend::{Backend, Pass, PhaseTimes, SharedTally, Tally, Update, Work};
+use crate::backend::{Backend, Pass, PhaseTimes, SharedTally, Tally, Update};
 use crate::cpu::{Exec, run_pass};
 use crate::force::{BLOCK_NODES, set_accel, spring_force};
 use crate::model::{SpringList, Springs};
@@ -119,8 +119,7 @@ impl<T: Real> Backend<T> for PaperMutex<T> {
 
     fn pass(&mut self, ranges: &[Range<usize>], f: &Pass) {
         let start = Instant::now();
-        let contacts = run_pass(&self.exec, ranges, f, 0);
-        let work = Work { collision_tests: contacts, ..Work::default() };
+        let work = run_pass(&self.exec, ranges, f, 0);
         self.times.add(PhaseTimes { force: Default::default(), integrate: start.elapsed(), evals: 0, work });
     }
 

@@ -27,6 +27,7 @@ pub trait Real:
     + SubAssign
     + MulAssign
     + Sum
+    + faer::traits::RealField
 {
     const ZERO: Self;
     const ONE: Self;

@@ -282,6 +282,11 @@ impl<T: Real> Simulation<T> {
         self.integrator.kind()
     }
 
+    /// What the implicit integrators' solvers did (None for explicit ones).
+    pub fn solver_stats(&self) -> Option<crate::integrator::SolverStats> {
+        self.integrator.solver_stats()
+    }
+
     pub fn backend(&self) -> &dyn Backend<T> {
         &*self.backend
     }

@@ -47,10 +47,13 @@ fn a_cloth_without_floor_makes_no_collision_tests_and_never_integrates_its_pins(
         let mut s = sim(scene, kind);
         let w = work_of(&mut s, 50);
         assert_eq!(w.collision_tests, 0, "{}", kind.name());
-        // Every force evaluation hands the 598 free nodes over, never the two pins.
+        // Every force evaluation hands the 598 free nodes over, never the two pins
+        // (projective: its one update a step, plus BDF2's first-step evaluation).
         let evals = kind.evals_per_step() as u64;
         assert!(
-            w.nodes_integrated == 598 * evals || (kind == IntegratorKind::Verlet && w.nodes_integrated >= 598),
+            w.nodes_integrated == 598 * evals
+                || (kind == IntegratorKind::Verlet && w.nodes_integrated >= 598)
+                || (kind.is_projective() && (598..=598 + 598 / 10).contains(&w.nodes_integrated)),
             "{}: {} nodes per step",
             kind.name(),
             w.nodes_integrated

@@ -7,12 +7,14 @@
 mod euler;
 mod implicit;
 mod midpoint;
+pub mod projective;
 mod rk4;
 mod verlet;
 
 pub use euler::SymplecticEuler;
 pub use implicit::ImplicitEuler;
 pub use midpoint::Midpoint;
+pub use projective::{GlobalSolve, Projective, ProjectiveSettings, Scheme};
 pub use rk4::Rk4;
 pub use verlet::VelocityVerlet;
 
@@ -36,18 +38,23 @@ pub enum IntegratorKind {
     /// Linearised implicit Euler (Baraff–Witkin) with matrix-free conjugate
     /// gradients: first order, stable at large steps. One eval plus CG passes.
     Implicit,
+    /// Projective dynamics (local/global iterations on a constant matrix):
+    /// stable at any step, first or second order by its scheme.
+    Projective(ProjectiveSettings),
 }
 
 impl IntegratorKind {
-    /// Every integrator, the paper's three first.
-    pub const ALL: [IntegratorKind; 5] = [
+    /// Every integrator, the paper's three first (projective with its default settings).
+    pub const ALL: [IntegratorKind; 6] = [
         IntegratorKind::Euler,
         IntegratorKind::Midpoint,
         IntegratorKind::Rk4,
         IntegratorKind::Verlet,
         IntegratorKind::Implicit,
+        IntegratorKind::Projective(ProjectiveSettings::DEFAULT),
     ];
 
+    /// The name the CLI and the FFI use (projective's settings are reported apart).
     pub fn name(self) -> &'static str {
         match self {
             IntegratorKind::Euler => "euler",
@@ -55,11 +62,33 @@ impl IntegratorKind {
             IntegratorKind::Rk4 => "rk4",
             IntegratorKind::Verlet => "verlet",
             IntegratorKind::Implicit => "implicit",
+            IntegratorKind::Projective(_) => "projective",
         }
     }
 
+    /// The integrator of that name (projective with its default settings).
     pub fn parse(s: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|k| k.name() == s)
+    }
+
+    /// A name that tells projective runs apart: `projective bdf2 direct x10`.
+    pub fn label(self) -> String {
+        match self {
+            IntegratorKind::Projective(p) => {
+                format!("projective {} {} x{}", p.scheme.name(), p.solve.name(), p.iterations)
+            }
+            other => other.name().to_string(),
+        }
+    }
+
+    /// Whether this is projective dynamics (any settings).
+    pub fn is_projective(self) -> bool {
+        matches!(self, IntegratorKind::Projective(_))
+    }
+
+    /// Whether its steps are stable at any size (implicit and projective).
+    pub fn is_implicit(self) -> bool {
+        matches!(self, IntegratorKind::Implicit | IntegratorKind::Projective(_))
     }
 
     /// Order of accuracy (global error ~ dt^order).
@@ -68,16 +97,20 @@ impl IntegratorKind {
             IntegratorKind::Euler | IntegratorKind::Implicit => 1,
             IntegratorKind::Midpoint | IntegratorKind::Verlet => 2,
             IntegratorKind::Rk4 => 4,
+            IntegratorKind::Projective(p) => p.scheme.order(),
         }
     }
 
     /// Force evaluations per step (Verlet reuses the last one after its first
-    /// step; implicit adds its conjugate-gradient passes, which are not evaluations).
+    /// step; implicit adds its conjugate-gradient passes, which are not
+    /// evaluations). Projective makes none: its local/global iterations each
+    /// cost about one spring pass, counted here.
     pub fn evals_per_step(self) -> u32 {
         match self {
             IntegratorKind::Euler | IntegratorKind::Verlet | IntegratorKind::Implicit => 1,
             IntegratorKind::Midpoint => 2,
             IntegratorKind::Rk4 => 4,
+            IntegratorKind::Projective(p) => p.iterations,
         }
     }
 
@@ -89,6 +122,7 @@ impl IntegratorKind {
             IntegratorKind::Rk4 => Box::<Rk4<T>>::default(),
             IntegratorKind::Verlet => Box::<VelocityVerlet<T>>::default(),
             IntegratorKind::Implicit => Box::<ImplicitEuler<T>>::default(),
+            IntegratorKind::Projective(p) => Box::new(Projective::<T>::new(p)),
         }
     }
 }
@@ -96,6 +130,11 @@ impl IntegratorKind {
 /// One step of a time integrator.
 pub trait Integrator<T: Real>: Send {
     fn kind(&self) -> IntegratorKind;
+
+    /// What the last step's solver did, for iterative integrators (None for explicit ones).
+    fn solver_stats(&self) -> Option<SolverStats> {
+        None
+    }
 
     /// Advances the active nodes of `s_in` by `dt` seconds into `s_out` (which
     /// is resized as needed); `s_out` must already hold `s_in`'s values at
@@ -109,6 +148,21 @@ pub trait Integrator<T: Real>: Send {
         s_out: &mut State<T>,
         dt: T,
     );
+}
+
+/// What an implicit integrator's solver did: iterations and the cost of its factorisations.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolverStats {
+    /// Outer iterations of the last step (local/global iterations; Newton steps).
+    pub iterations: u64,
+    /// Inner linear-solver iterations of the last step (CG, Jacobi or V-cycles); 0 for a direct solve.
+    pub linear_iterations: u64,
+    /// Numerical factorisations made since the integrator was created.
+    pub factorizations: u64,
+    /// Wall time of the last factorisation, ms (0 where none).
+    pub factor_ms: f64,
+    /// Memory the current factors hold, MB (0 where none).
+    pub factor_mb: f64,
 }
 
 /// The per-node part of the finishing step: drag, then floor contact.

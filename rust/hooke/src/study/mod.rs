@@ -55,7 +55,8 @@ pub const AUTO_MAX_DT: f64 = 1.0 / 60.0;
 /// blow-up.
 pub fn auto_dt(kind: IntegratorKind, spec: &Spectrum) -> f64 {
     let w = spec.w_max;
-    if !(w > 0.0 && w.is_finite()) {
+    // Projective dynamics is for real time: one step a display frame.
+    if !(w > 0.0 && w.is_finite()) || kind.is_projective() {
         return AUTO_MAX_DT;
     }
     let dt = match bound_for(kind, spec) {

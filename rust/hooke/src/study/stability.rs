@@ -113,6 +113,21 @@ pub fn step_matrix_rates(kind: IntegratorKind, h: f64, w2: f64, mu: f64) -> [[f6
                 let v1 = v + dv;
                 (x + h * v1, v1)
             }
+            IntegratorKind::Projective(p) => {
+                // Converged: x₁ = x̂ + β v₁, v₁ = v̂ − β (w2 x₁ + mu v₁), from a
+                // fresh state (BDF2's history extrapolated with a₀, as the integrator does).
+                let beta = p.scheme.beta_over_h() * h;
+                let a0 = acc(x, v);
+                let (xh, vh) = match p.scheme {
+                    crate::integrator::Scheme::BackwardEuler | crate::integrator::Scheme::Midpoint => (x, v),
+                    crate::integrator::Scheme::Bdf2 => (x + h * (v - 0.5 * h * a0) / 3.0, v + h * a0 / 3.0),
+                };
+                let v1 = (vh - beta * w2 * xh) / (1.0 + beta * mu + beta * beta * w2);
+                match p.scheme {
+                    crate::integrator::Scheme::Midpoint => (2.0 * (xh + beta * v1) - x, 2.0 * v1 - v),
+                    _ => (xh + beta * v1, v1),
+                }
+            }
         }
     };
     let (c0, c1) = (step(1.0, 0.0), step(0.0, 1.0));
