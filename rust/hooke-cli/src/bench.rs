@@ -1,9 +1,12 @@
 //! `hooke bench`: time one or more (scene, integrator, backend) runs.
 
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use clap::Args;
-use hooke::{IntegratorKind, Layout, Real, Scene, SimdLevel, Simulation};
+use hooke::{
+    GlobalSolve, IntegratorKind, Layout, ProjectiveSettings, Real, Scene, Scheme, SimdLevel, Simulation, SolverStats,
+};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
@@ -15,9 +18,24 @@ use crate::scenes::{self, SceneArgs, SceneLabel};
 pub struct BenchArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
-    /// euler | midpoint | rk4 | verlet | all
+    /// euler | midpoint | rk4 | verlet | implicit | projective | all
     #[arg(long, default_value = "euler")]
     pub integrator: String,
+    /// Projective: local/global iterations per step (default 10)
+    #[arg(long)]
+    pub iterations: Option<u32>,
+    /// Projective: direct | chebyshev | multigrid (multigrid: the cloth only; default direct)
+    #[arg(long)]
+    pub global_solve: Option<String>,
+    /// Projective: backward-euler | bdf2 | midpoint (default bdf2)
+    #[arg(long)]
+    pub scheme: Option<String>,
+    /// Projective: anderson | none, acceleration of the direct and multigrid iterations (default anderson)
+    #[arg(long)]
+    pub acceleration: Option<String>,
+    /// Write the positions after exactly --check-steps steps as a float32 NumPy array (nodes, 3)
+    #[arg(long)]
+    pub dump: Option<PathBuf>,
     /// serial | threads | paper-mutex | gpu | gpu-hybrid | all
     #[arg(long, default_value = "serial")]
     pub backend: String,
@@ -90,6 +108,20 @@ pub struct Record {
     /// Bodies asleep at the end of the timed steps.
     pub sleeping_bodies: Option<usize>,
     pub bodies: usize,
+    /// Simulated seconds per wall second: dt / (median seconds per step).
+    pub realtime_factor: f64,
+    /// Outer iterations per step (projective local/global, implicit Newton); null for explicit integrators.
+    pub iterations: Option<u64>,
+    /// Inner linear-solver iterations per step (CG, Jacobi sweeps, V-cycles); null where not iterative.
+    pub linear_iterations: Option<u64>,
+    /// Projective only: the global solve and the scheme.
+    pub global_solve: Option<String>,
+    pub scheme: Option<String>,
+    /// Time of the last factorisation, ms, and the memory the factors hold, MB; null where none.
+    pub factor_ms: Option<f64>,
+    pub factor_mb: Option<f64>,
+    /// Factorisations made during the run (null where none).
+    pub factorizations: Option<u64>,
 }
 
 /// Timings of a run of steps.
@@ -104,6 +136,8 @@ pub struct Timing {
     /// Work per step (mean, rounded), where counted.
     pub work: Option<hooke::Work>,
     pub sleeping_bodies: Option<usize>,
+    /// What the implicit integrators' solvers did (None for explicit ones and for `gpu`).
+    pub solver: Option<SolverStats>,
 }
 
 /// What a run was, beside its timing: the parts of a [`Record`] that differ by backend.
@@ -158,6 +192,20 @@ impl Record {
             collision_tests: timing.work.map(|w| w.collision_tests),
             sleeping_bodies: timing.sleeping_bodies,
             bodies: run.bodies,
+            realtime_factor: run.dt / (timing.median_ms * 1e-3),
+            iterations: timing.solver.map(|s| s.iterations),
+            linear_iterations: timing.solver.and_then(|s| (s.linear_iterations > 0).then_some(s.linear_iterations)),
+            global_solve: match kind {
+                IntegratorKind::Projective(p) => Some(p.solve.name().into()),
+                _ => None,
+            },
+            scheme: match kind {
+                IntegratorKind::Projective(p) => Some(p.scheme.name().into()),
+                _ => None,
+            },
+            factor_ms: timing.solver.and_then(|s| (s.factorizations > 0).then_some(s.factor_ms)),
+            factor_mb: timing.solver.and_then(|s| (s.factorizations > 0).then_some(s.factor_mb)),
+            factorizations: timing.solver.and_then(|s| (s.factorizations > 0).then_some(s.factorizations)),
         }
     }
 }
@@ -214,6 +262,7 @@ pub fn time_steps<T: Real>(
         steps: done,
         work: Some(work.per_step(done)),
         sleeping_bodies: Some(sim.sleeping_bodies()),
+        solver: sim.solver_stats(),
     })
 }
 
@@ -243,6 +292,102 @@ pub fn integrators(s: &str) -> Result<Vec<IntegratorKind>, CliError> {
     })
 }
 
+/// The projective options (`--scheme`, `--global-solve`, `--iterations`, `--acceleration`).
+#[derive(Clone, Debug, Default)]
+pub struct ProjectiveArgs<'a> {
+    pub scheme: Option<&'a str>,
+    pub global_solve: Option<&'a str>,
+    pub iterations: Option<u32>,
+    pub acceleration: Option<&'a str>,
+}
+
+/// Most local/global iterations per step accepted.
+pub const MAX_ITERATIONS: u32 = 100_000;
+
+impl ProjectiveArgs<'_> {
+    /// The settings they give, checked (defaults: [`ProjectiveSettings::DEFAULT`]).
+    pub fn settings(&self) -> Result<ProjectiveSettings, CliError> {
+        let mut p = ProjectiveSettings::DEFAULT;
+        if let Some(s) = self.scheme {
+            p.scheme = Scheme::parse(s).ok_or_else(|| {
+                let names: Vec<_> = Scheme::ALL.iter().map(|k| k.name()).collect();
+                CliError::option("--scheme", format!("{s}: expected one of {}", names.join(", ")))
+            })?;
+        }
+        if let Some(s) = self.global_solve {
+            p.solve = GlobalSolve::parse(s).ok_or_else(|| {
+                let names: Vec<_> = GlobalSolve::ALL.iter().map(|k| k.name()).collect();
+                CliError::option("--global-solve", format!("{s}: expected one of {}", names.join(", ")))
+            })?;
+        }
+        if let Some(n) = self.iterations {
+            if !(1..=MAX_ITERATIONS).contains(&n) {
+                return Err(CliError::option("--iterations", format!("{n}: expected 1 to {MAX_ITERATIONS}")));
+            }
+            p.iterations = n;
+        }
+        if let Some(a) = self.acceleration {
+            p.anderson = match a {
+                "anderson" => true,
+                "none" => false,
+                other => return Err(CliError::option("--acceleration", format!("{other}: expected anderson or none"))),
+            };
+        }
+        Ok(p)
+    }
+
+    /// Whether any projective option was given.
+    pub fn any(&self) -> bool {
+        self.scheme.is_some() || self.global_solve.is_some() || self.iterations.is_some() || self.acceleration.is_some()
+    }
+
+    /// `kinds` with every projective entry given these settings; an error
+    /// when they are given but no projective integrator is run.
+    pub fn apply(&self, kinds: &[IntegratorKind]) -> Result<Vec<IntegratorKind>, CliError> {
+        if self.any() && !kinds.iter().any(|k| k.is_projective()) {
+            let option = if self.scheme.is_some() {
+                "--scheme"
+            } else if self.global_solve.is_some() {
+                "--global-solve"
+            } else if self.iterations.is_some() {
+                "--iterations"
+            } else {
+                "--acceleration"
+            };
+            return Err(CliError::option(option, "applies to --integrator projective"));
+        }
+        let p = self.settings()?;
+        Ok(kinds.iter().map(|k| if k.is_projective() { IntegratorKind::Projective(p) } else { *k }).collect())
+    }
+}
+
+/// Refuses a global solve the scene cannot use (multigrid needs the cloth's grid).
+pub fn check_solve<T: Real>(kind: IntegratorKind, model: &hooke::Model<T>) -> Result<(), CliError> {
+    match kind {
+        IntegratorKind::Projective(p) if !p.solve.supports(model) => Err(CliError::option(
+            "--global-solve",
+            format!("{}: needs a regular grid (the cloth); this scene is a spring list", p.solve.name()),
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// Writes positions as a float32 NumPy array of shape (nodes, 3), row-major.
+pub fn write_npy(path: &Path, pos: &hooke::Vec3s<impl Real>) -> Result<(), CliError> {
+    let n = pos.len();
+    let mut header = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({n}, 3), }}");
+    // Magic (6) + version (2) + length (2) + header, padded with spaces to a multiple of 64, ending in a newline.
+    let total = (10 + header.len() + 1).div_ceil(64) * 64;
+    header.extend(std::iter::repeat_n(' ', total - 10 - header.len() - 1));
+    header.push('\n');
+    let mut out = Vec::with_capacity(total + 12 * n);
+    out.extend_from_slice(b"\x93NUMPY\x01\x00");
+    out.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    out.extend_from_slice(header.as_bytes());
+    out.extend_from_slice(&pos.to_le_f32_bytes());
+    std::fs::write(path, out).map_err(|source| CliError::Io { path: path.display().to_string(), source })
+}
+
 /// Parses a backend list (`all` = every one that runs here).
 pub fn backends(s: &str) -> Result<Vec<&'static str>, CliError> {
     if s == "all" {
@@ -263,9 +408,20 @@ pub fn parse_layout(s: Option<&str>) -> Result<Option<Layout>, CliError> {
     .transpose()
 }
 
+impl BenchArgs {
+    fn projective(&self) -> ProjectiveArgs<'_> {
+        ProjectiveArgs {
+            scheme: self.scheme.as_deref(),
+            global_solve: self.global_solve.as_deref(),
+            iterations: self.iterations,
+            acceleration: self.acceleration.as_deref(),
+        }
+    }
+}
+
 /// Runs `hooke bench`.
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
-    let ints = integrators(&args.integrator)?;
+    let ints = args.projective().apply(&integrators(&args.integrator)?)?;
     let backs = backends(&args.backend)?;
     let layout = parse_layout(args.layout.as_deref())?;
     let threads = args.threads.unwrap_or_else(scenes::default_threads);
@@ -313,6 +469,7 @@ fn run_all<T: Real>(
             }
             rss::reset_peak();
             let scene = args.scene.build::<T>()?;
+            check_solve(kind, &scene.model)?;
             let rec = bench_one(args, label, scene, kind, back, threads, layout)?;
             if args.json {
                 println!("{}", serde_json::to_string(&rec).unwrap_or_default());
@@ -374,6 +531,9 @@ fn bench_one<T: Real>(
     }
     sim.check()?;
     let sums = sim.state().pos.sum_f64();
+    if let Some(path) = &args.dump {
+        write_npy(path, &sim.state().pos)?;
+    }
     if args.settle > 0.0 {
         pb.set_message(format!("settling {} s", args.settle));
         sim.run((args.settle / sim.dt()).ceil() as u64)?;

@@ -42,11 +42,13 @@ pub fn adapter_for(backend: &str) -> Option<String> {
 }
 
 /// Whether `kind` at scalar `T` cannot run on `backend` (the GPU backends run
-/// f32; `gpu` has no device program for implicit Euler).
+/// f32; `gpu` has no device program for implicit Euler or projective
+/// dynamics, and `gpu-hybrid` evaluates spring forces on the device, which
+/// projective dynamics does not use).
 pub fn unsupported<T: Real>(kind: IntegratorKind, backend: &str) -> bool {
     match backend {
-        "gpu" => T::NAME != "f32" || kind == IntegratorKind::Implicit,
-        "gpu-hybrid" => T::NAME != "f32",
+        "gpu" => T::NAME != "f32" || kind == IntegratorKind::Implicit || kind.is_projective(),
+        "gpu-hybrid" => T::NAME != "f32" || kind.is_projective(),
         _ => false,
     }
 }
@@ -183,6 +185,7 @@ fn time_batches(
         // The device-resident backend keeps no work counters (every spring and node, every step).
         work: None,
         sleeping_bodies: None,
+        solver: None,
     })
 }
 
@@ -234,6 +237,9 @@ pub fn bench_gpu<T: Real>(
         }));
     }
     let sums = checked.pos.sum_f64();
+    if let Some(path) = &args.dump {
+        crate::bench::write_npy(path, &checked.pos)?;
+    }
     let timing = time_batches(&mut sim, args.steps, args.steps, None)?;
     let run = Run {
         nodes,

@@ -23,8 +23,9 @@ fn gpu_records_name_the_adapter_and_match_serial() {
     let serial = json_lines(&hooke(&[&base[..], &["--backend", "serial"]].concat()));
     for backend in ["gpu", "gpu-hybrid"] {
         let recs = json_lines(&hooke(&[&base[..], &["--backend", backend]].concat()));
-        // `all` skips the pairs a backend cannot run (implicit on gpu).
-        let want = if backend == "gpu" { serial.len() - 1 } else { serial.len() };
+        // `all` skips the pairs a backend cannot run (implicit on gpu; projective
+        // on gpu-hybrid, whose device work is a force evaluation projective never makes).
+        let want = if backend == "gpu" { serial.len() - 2 } else { serial.len() - 1 };
         assert_eq!(recs.len(), want, "{backend}");
         for r in &recs {
             let adapter = r["adapter"].as_str().unwrap_or_default();
