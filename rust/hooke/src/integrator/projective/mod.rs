@@ -159,6 +159,14 @@ impl Default for ProjectiveSettings {
     }
 }
 
+/// The spectral radius `ρ` of the Jacobi iteration of the global matrix of
+/// `model` at step `dt` under `scheme`, as the `chebyshev` solve estimates
+/// it (for device implementations of the same solve).
+pub fn chebyshev_radius<T: Real>(model: &Model<T>, dt: f64, scheme: Scheme) -> f64 {
+    let op = Operator::new(model, scheme.beta_over_h() * dt);
+    Chebyshev::new(model, &op).rho
+}
+
 /// The solver data built per operator.
 enum Solver<T> {
     None,
