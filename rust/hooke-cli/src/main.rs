@@ -4,6 +4,7 @@ mod accuracy;
 mod bench;
 mod error;
 mod gpu;
+mod methods;
 mod paper;
 mod plot;
 mod render;
@@ -32,6 +33,8 @@ enum Command {
     Accuracy(accuracy::AccuracyArgs),
     /// Largest stable dt per integrator (bisection) beside the bound from w_max
     Stability(stability::StabilityArgs),
+    /// The methods table the apps read: each study's named methods, merged from accuracy.json files
+    Methods(methods::MethodsArgs),
     /// Step a scene, then draw one frame offscreen into a PNG (needs a GPU adapter; lavapipe will do)
     Render(render::RenderArgs),
 }
@@ -44,6 +47,7 @@ fn main() -> ExitCode {
         Command::Paper(a) => paper::run(a),
         Command::Accuracy(a) => accuracy::run(a),
         Command::Stability(a) => stability::run(a),
+        Command::Methods(a) => methods::run(a),
         Command::Render(a) => render::run(a),
     };
     match result {

@@ -34,10 +34,15 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Extra legend lines (e.g. what a ring means).
     pub notes: Vec<String>,
+    /// Vertical reference lines at these x values, with a label (e.g. 1x real time).
+    pub v_lines: Vec<(f64, String)>,
 }
 
-/// Colours for integrators, in `IntegratorKind::ALL` order.
-pub const COLORS: [&str; 6] = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"];
+/// Colours for integrators, in `IntegratorKind::ALL` order, then more for variants.
+pub const COLORS: [&str; 12] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f",
+    "#393b79", "#637939",
+];
 
 const PANEL_W: f64 = 520.0;
 const PANEL_H: f64 = 400.0;
@@ -90,7 +95,7 @@ pub fn render(title: &str, panels: &[Panel]) -> String {
 
 fn panel(s: &mut String, ox: f64, oy: f64, p: &Panel) {
     let pts = || p.series.iter().flat_map(|se| se.points.iter().copied());
-    let (xa, xb) = decades(pts().map(|q| q.0));
+    let (xa, xb) = decades(pts().map(|q| q.0).chain(p.v_lines.iter().map(|l| l.0)));
     let (ya, yb) = decades(pts().map(|q| q.1));
     let (x0, x1) = (ox + MARGIN_L, ox + PANEL_W - MARGIN_R);
     let (y0, y1) = (oy + MARGIN_T, oy + PANEL_H - MARGIN_B);
@@ -136,6 +141,14 @@ fn panel(s: &mut String, ox: f64, oy: f64, p: &Panel) {
         (y0 + y1) / 2.0,
         esc(&p.y_label)
     );
+    for (x, label) in &p.v_lines {
+        if x.is_finite() && *x > 0.0 {
+            let x = sx(*x);
+            let _ =
+                writeln!(s, r##"<line x1="{x}" y1="{y0}" x2="{x}" y2="{y1}" stroke="#000" stroke-dasharray="3 3"/>"##);
+            let _ = writeln!(s, r#"<text x="{}" y="{}" font-size="11">{}</text>"#, x + 4.0, y0 + 14.0, esc(label));
+        }
+    }
     let ok = |q: &(f64, f64)| q.0.is_finite() && q.1.is_finite() && q.0 > 0.0 && q.1 > 0.0;
     for se in &p.series {
         let good: Vec<(usize, (f64, f64))> = se.points.iter().copied().enumerate().filter(|(_, q)| ok(q)).collect();
@@ -215,12 +228,14 @@ mod tests {
                 y_label: "y".into(),
                 series: vec![se],
                 notes: vec!["ring".into()],
+                v_lines: vec![(2e-3, "mark".into())],
             }],
         );
         assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
         assert!(svg.contains("a &lt;b&gt;"));
         assert_eq!(svg.matches("<circle").count(), 3, "two markers and one ring");
         assert!(!svg.contains("NaN"));
+        assert!(svg.contains(">mark</text>"), "the reference line is labelled");
     }
 
     #[test]

@@ -345,6 +345,7 @@ pub fn svg(rows: &[StabilityResult], scene: &str) -> String {
                 y_label: "|energy growth per step|".into(),
                 series: growth,
                 notes: vec!["dots: measured over the second half of each run; dashed: test equation at w_max".into()],
+                v_lines: Vec::new(),
             },
             Panel {
                 title: "largest stable dt: measured against the bound".into(),
@@ -352,6 +353,7 @@ pub fn svg(rows: &[StabilityResult], scene: &str) -> String {
                 y_label: "measured by bisection, s".into(),
                 series: limits,
                 notes: off,
+                v_lines: Vec::new(),
             },
         ],
     )

@@ -164,6 +164,11 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
         IntegratorKind::Implicit
     }
 
+    fn solver_stats(&self) -> Option<super::SolverStats> {
+        // One linearisation (a Newton step) a step, solved by CG.
+        Some(super::SolverStats { iterations: 1, linear_iterations: self.last_iterations as u64, ..Default::default() })
+    }
+
     fn step(
         &mut self,
         model: &Model<T>,

@@ -13,9 +13,19 @@
 //!   of a cloth dropped from `y = 0` starts at 0 J);
 //! - the largest strain `|l/L − 1|` over the springs (beside the reference's).
 //!
-//! Work is wall time (serial, or the given threads) and force evaluations
-//! (for implicit Euler, its backend evaluation plus its conjugate-gradient
-//! matrix-vector products, each a pass over the springs like an evaluation).
+//! - the centre-of-mass (mass-weighted) position error, m: the gross motion,
+//!   which the RMS error mixes with wrinkle detail;
+//!
+//! Work is wall time (serial, or the given threads), the real-time factor
+//! (simulated seconds per wall second), and force evaluations (for implicit
+//! Euler, its backend evaluation plus its conjugate-gradient matrix-vector
+//! products; for projective dynamics, its local/global iterations: each is a
+//! pass over the springs like an evaluation).
+//!
+//! Two ladders: halving from `1/ω_max` (the default; orders of convergence),
+//! or frame steps (`frame_ladder`: 1/30 s halved down to the explicit limit
+//! for the integrators stable at any step, and each explicit integrator at its
+//! auto step), the one-second study of what runs in real time.
 //! The observed order is the least-squares slope of `log(rms error)` against
 //! `log(dt)` over the (at most five) finest f64 points above the error floor
 //! (30x the reference's error estimate, and 1e-12 of the scene's size) and
@@ -28,7 +38,7 @@ use super::spectrum::{PowerIteration, spectrum};
 use super::{SpringsF64, kinetic};
 use crate::backend::Backend;
 use crate::cpu::{BackendError, Cpu};
-use crate::integrator::{ImplicitEuler, Integrator, IntegratorKind};
+use crate::integrator::IntegratorKind;
 use crate::{ActiveSet, Real, Scene, State};
 
 /// Settings of a work-precision study.
@@ -56,6 +66,14 @@ pub struct AccuracyConfig {
     pub reference_refinements: u32,
     /// Worker threads (1: the serial backend). Default 1.
     pub threads: usize,
+    /// Run in f64 too (the f64 curves carry the observed orders). Default true.
+    pub f64: bool,
+    /// Frame steps instead of the halving ladder (see the module doc). Default false.
+    pub frame_ladder: bool,
+    /// The reference's first step, s (refined from there). Default: the finest dt / `reference_divisor`.
+    pub reference_dt: Option<f64>,
+    /// A run that takes longer than this, s, stops and counts as skipped. Default none.
+    pub max_run_seconds: Option<f64>,
 }
 
 impl Default for AccuracyConfig {
@@ -71,6 +89,10 @@ impl Default for AccuracyConfig {
             reference_tolerance: 1e-11,
             reference_refinements: 3,
             threads: 1,
+            f64: true,
+            frame_ladder: false,
+            reference_dt: None,
+            max_run_seconds: None,
         }
     }
 }
@@ -95,8 +117,19 @@ pub struct Point {
     pub energy_error: f64,
     /// Largest `|l/L − 1|` at `t_end`.
     pub max_strain: f64,
+    /// Mass-weighted centre-of-mass position error at `t_end`, m.
+    pub com_error: f64,
+    /// Total energy at `t_end`, J.
+    pub energy: f64,
+    /// Simulated seconds per wall second.
+    pub realtime_factor: f64,
+    /// Outer and inner solver iterations per step (implicit, projective; 0 otherwise).
+    pub iterations: f64,
+    pub linear_iterations: f64,
     /// The run stayed finite.
     pub stable: bool,
+    /// The run was stopped at the time budget (no errors then).
+    pub skipped: bool,
     /// On the Pareto front of error against wall time (all curves together).
     pub pareto_wall: bool,
     /// On the Pareto front of error against force evaluations.
@@ -162,6 +195,64 @@ pub struct AccuracyReport {
     pub reference: Reference,
     pub curves: Vec<Curve>,
     pub recommendations: Vec<Recommendation>,
+    /// The methods the study names: today's default and the two choices the apps offer.
+    pub methods: Methods,
+}
+
+/// One named run: an integrator (with its settings) at one dt, in one precision.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Method {
+    pub integrator: IntegratorKind,
+    pub precision: &'static str,
+    pub point: Point,
+}
+
+/// What a study names for its scene.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Methods {
+    /// Today's default: semi-implicit Euler at its auto step (f32 if run, else f64).
+    pub baseline: Option<Method>,
+    /// The fastest stable run whose RMS error is at most [`ACCURATE_RATIO`] times the baseline's.
+    pub accurate: Option<Method>,
+    /// The most accurate stable run at or above 1x real time.
+    pub realtime: Option<Method>,
+}
+
+/// "As accurate as the default": at most this many times its RMS error.
+pub const ACCURATE_RATIO: f64 = 1.5;
+
+impl Methods {
+    /// Picks the three from the curves (the baseline is the coarsest euler point, its auto step).
+    pub fn pick(curves: &[Curve]) -> Methods {
+        let runs = || {
+            curves.iter().flat_map(|c| {
+                c.points.iter().map(move |p| Method { integrator: c.integrator, precision: c.precision, point: *p })
+            })
+        };
+        let euler = |prec: &str| {
+            curves
+                .iter()
+                .find(|c| c.integrator == IntegratorKind::Euler && c.precision == prec)
+                .and_then(|c| c.points.iter().find(|p| p.stable))
+                .map(|p| Method {
+                    integrator: IntegratorKind::Euler,
+                    precision: if prec == "f32" { "f32" } else { "f64" },
+                    point: *p,
+                })
+        };
+        let baseline = euler("f32").or_else(|| euler("f64"));
+        let accurate = baseline.and_then(|b| {
+            runs()
+                .filter(|m| m.point.stable && m.point.rms_error <= ACCURATE_RATIO * b.point.rms_error)
+                .filter(|m| m.precision == b.precision)
+                .max_by(|a, b| a.point.realtime_factor.total_cmp(&b.point.realtime_factor))
+        });
+        let realtime = runs()
+            .filter(|m| m.point.stable && m.point.realtime_factor >= 1.0)
+            .filter(|m| baseline.is_none_or(|b| m.precision == b.precision))
+            .min_by(|a, b| a.point.rms_error.total_cmp(&b.point.rms_error));
+        Methods { baseline, accurate, realtime }
+    }
 }
 
 impl AccuracyReport {
@@ -180,8 +271,13 @@ impl AccuracyReport {
 struct Run<T> {
     state: State<T>,
     wall_s: f64,
+    /// Steps taken (fewer than asked when the budget stopped it).
+    steps: u64,
     evals: u64,
-    cg: u64,
+    /// Solver passes that count as evaluations (CG products; local/global iterations).
+    passes: u64,
+    iterations: u64,
+    linear: u64,
     finite: bool,
 }
 
@@ -189,18 +285,18 @@ fn backend<T: Real>(threads: usize) -> Result<Box<dyn Backend<T>>, BackendError>
     Ok(if threads <= 1 { Box::new(Cpu::serial()) } else { Box::new(Cpu::threads(threads)?) })
 }
 
-/// Steps `scene` from its initial state `steps` times at `dt`.
+/// Steps `scene` from its initial state `steps` times at `dt` (fewer if
+/// `budget` seconds run out).
 fn run<T: Real>(
     scene: &Scene<T>,
     kind: IntegratorKind,
     threads: usize,
     dt: f64,
     steps: u64,
+    budget: Option<f64>,
 ) -> Result<Run<T>, BackendError> {
     let mut backend = backend::<T>(threads)?;
-    let mut implicit = ImplicitEuler::<T>::default();
-    let mut boxed = kind.make::<T>();
-    let integ: &mut dyn Integrator<T> = if kind == IntegratorKind::Implicit { &mut implicit } else { &mut *boxed };
+    let mut integ = kind.make::<T>();
     // Both states hold the pinned nodes, which steps do not write.
     let (mut a, mut b) = (scene.initial.clone(), scene.initial.clone());
     let active = ActiveSet::all(&scene.model);
@@ -208,19 +304,45 @@ fn run<T: Real>(
     backend.take_times();
     let start = Instant::now();
     let mut finite = true;
+    let (mut iterations, mut linear, mut done) = (0u64, 0u64, 0u64);
+    let passes_per_iteration = u64::from(kind.is_projective());
+    let mut passes = 0u64;
     for s in 0..steps {
         integ.step(&scene.model, &active, &mut *backend, &a, &mut b, h);
         std::mem::swap(&mut a, &mut b);
+        done += 1;
+        if let Some(st) = integ.solver_stats() {
+            iterations += st.iterations;
+            linear += st.linear_iterations;
+            passes += if kind.is_projective() { st.iterations * passes_per_iteration } else { st.linear_iterations };
+        }
         // Cheap blow-up check; an unstable run stops early.
         if s % 64 == 63 && !a.is_finite() {
             finite = false;
+            break;
+        }
+        if s % 16 == 15 && budget.is_some_and(|b| start.elapsed().as_secs_f64() > b) {
             break;
         }
     }
     let wall_s = start.elapsed().as_secs_f64();
     finite &= a.is_finite();
     let evals = backend.take_times().evals;
-    Ok(Run { state: a, wall_s, evals, cg: implicit.matvecs(), finite })
+    Ok(Run { state: a, wall_s, steps: done, evals, passes, iterations, linear, finite })
+}
+
+/// Mass-weighted centre-of-mass distance between two states, m.
+fn com_error<T: Real>(model: &crate::Model<T>, s: &State<T>, r: &State<f64>) -> f64 {
+    let (mut d, mut m) = ([0.0f64; 3], 0.0f64);
+    for i in 0..r.node_count() {
+        let (p, q) = (s.pos.get(i), r.pos.get(i));
+        let w = model.node_mass[i];
+        for c in 0..3 {
+            d[c] += w * (p[c] - q[c]);
+        }
+        m += w;
+    }
+    (d.iter().map(|v| v * v).sum::<f64>()).sqrt() / m.max(f64::MIN_POSITIVE)
 }
 
 /// Position errors against the reference: (RMS, max), m.
@@ -247,6 +369,20 @@ pub fn default_ladder<T: Real>(scene: &Scene<T>, t_end: f64, levels: u32) -> Vec
     let top = if w > 0.0 { (1.0 / w).min(t_end) } else { scene.dt };
     let n0 = steps_for(t_end, top);
     (0..levels.max(1)).map(|k| t_end / (n0 << k) as f64).collect()
+}
+
+/// The frame ladder: 1/30 s halved while at least `floor` (the explicit limit).
+pub fn frame_ladder(t_end: f64, floor: f64) -> Vec<f64> {
+    let mut dts = Vec::new();
+    let mut dt = 1.0 / 30.0;
+    while dt >= floor && dts.len() < 16 {
+        dts.push(t_end / steps_for(t_end, dt) as f64);
+        dt /= 2.0;
+    }
+    if dts.is_empty() {
+        dts.push(t_end / steps_for(t_end, floor) as f64);
+    }
+    dts
 }
 
 /// Least-squares slope of `log y` against `log x`.
@@ -295,7 +431,11 @@ pub fn study(
     progress: &mut dyn FnMut(&str),
 ) -> Result<AccuracyReport, BackendError> {
     let t_end = config.t_end;
-    let ladder = if config.dts.is_empty() {
+    let spec = spectrum(&scene.model, &scene.initial.pos, PowerIteration::default());
+    let auto = |k: IntegratorKind| t_end / steps_for(t_end, super::auto_dt(k, &spec)) as f64;
+    let ladder = if config.frame_ladder {
+        frame_ladder(t_end, super::auto_dt(IntegratorKind::Euler, &spec))
+    } else if config.dts.is_empty() {
         default_ladder(scene, t_end, config.levels)
     } else {
         let mut d: Vec<f64> = config.dts.iter().map(|&dt| t_end / steps_for(t_end, dt) as f64).collect();
@@ -303,20 +443,24 @@ pub fn study(
         d.dedup();
         d
     };
-    let finest = ladder.iter().copied().fold(f64::INFINITY, f64::min);
+    let mut finest = ladder.iter().copied().fold(f64::INFINITY, f64::min);
+    if config.frame_ladder {
+        finest = config.integrators.iter().filter(|k| !k.is_implicit()).map(|&k| auto(k)).fold(finest, f64::min);
+    }
     let springs = SpringsF64::new(&scene.model);
     let size = scene_size(&scene.initial);
-    let w_max = spectrum(&scene.model, &scene.initial.pos, PowerIteration::default()).w_max;
+    let w_max = spec.w_max;
 
     // The reference, refined until converged.
     progress("reference (rk4, f64)");
     let start = Instant::now();
-    let mut dt_ref = finest / config.reference_divisor.max(1) as f64;
-    let mut coarse = run(scene, IntegratorKind::Rk4, config.threads, 2.0 * dt_ref, steps_for(t_end, 2.0 * dt_ref))?;
+    let mut dt_ref = config.reference_dt.unwrap_or(finest / config.reference_divisor.max(1) as f64);
+    let mut coarse =
+        run(scene, IntegratorKind::Rk4, config.threads, 2.0 * dt_ref, steps_for(t_end, 2.0 * dt_ref), None)?;
     let (mut fine, mut diff);
     let mut refinements = 0;
     loop {
-        fine = run(scene, IntegratorKind::Rk4, config.threads, dt_ref, steps_for(t_end, dt_ref))?;
+        fine = run(scene, IntegratorKind::Rk4, config.threads, dt_ref, steps_for(t_end, dt_ref), None)?;
         diff = errors(&fine.state, &coarse.state).0;
         if diff / 15.0 <= config.reference_tolerance || refinements >= config.reference_refinements || !fine.finite {
             break;
@@ -344,28 +488,19 @@ pub fn study(
 
     let scene32 = scene.cast::<f32>();
     let mut curves = Vec::new();
-    let precisions: &[&'static str] = if config.f32 { &["f64", "f32"] } else { &["f64"] };
+    let precisions = precisions(config);
+    let budget = config.max_run_seconds;
     for &kind in &config.integrators {
-        let mut dts = ladder.clone();
-        if kind == IntegratorKind::Implicit {
-            let top = ladder.iter().copied().fold(0.0, f64::max);
-            for k in 1..=config.implicit_extra_levels {
-                let dt = top * 4f64.powi(k as i32);
-                if dt <= t_end {
-                    dts.push(t_end / steps_for(t_end, dt) as f64);
-                }
-            }
-            dts.sort_by(|a, b| b.total_cmp(a));
-        }
-        for &precision in precisions {
+        let dts = dts_for(kind, config, &ladder, &auto);
+        for &precision in &precisions {
             let mut points = Vec::new();
             for &dt in &dts {
-                progress(&format!("{} {precision} dt {dt:.3e}", kind.name()));
+                progress(&format!("{} {precision} dt {dt:.3e}", kind.label()));
                 let steps = steps_for(t_end, dt);
                 let point = if precision == "f64" {
-                    measure(scene, r, &springs, &reference, kind, config.threads, dt, steps)?
+                    measure(scene, r, &springs, &reference, kind, config.threads, dt, steps, budget)?
                 } else {
-                    measure(&scene32, r, &springs, &reference, kind, config.threads, dt, steps)?
+                    measure(&scene32, r, &springs, &reference, kind, config.threads, dt, steps, budget)?
                 };
                 points.push(point);
             }
@@ -378,6 +513,7 @@ pub fn study(
     }
     mark_pareto(&mut curves);
     let recommendations = recommend(&curves, t_end);
+    let methods = Methods::pick(&curves);
     Ok(AccuracyReport {
         t_end,
         nodes: scene.model.node_count(),
@@ -386,17 +522,71 @@ pub fn study(
         reference,
         curves,
         recommendations,
+        methods,
     })
+}
+
+/// The precisions a config runs, f64 first.
+fn precisions(config: &AccuracyConfig) -> Vec<&'static str> {
+    let mut p = Vec::new();
+    if config.f64 || !config.f32 {
+        p.push("f64");
+    }
+    if config.f32 {
+        p.push("f32");
+    }
+    p
+}
+
+/// The steps `kind` runs at, coarsest first.
+fn dts_for(
+    kind: IntegratorKind,
+    config: &AccuracyConfig,
+    ladder: &[f64],
+    auto: &dyn Fn(IntegratorKind) -> f64,
+) -> Vec<f64> {
+    let t_end = config.t_end;
+    let mut dts = if config.frame_ladder && !kind.is_implicit() { vec![auto(kind)] } else { ladder.to_vec() };
+    if kind == IntegratorKind::Implicit && !config.frame_ladder {
+        let top = ladder.iter().copied().fold(0.0, f64::max);
+        for k in 1..=config.implicit_extra_levels {
+            let dt = top * 4f64.powi(k as i32);
+            if dt <= t_end {
+                dts.push(t_end / steps_for(t_end, dt) as f64);
+            }
+        }
+    }
+    dts.sort_by(|a, b| b.total_cmp(a));
+    dts.dedup();
+    dts
 }
 
 /// Runs planned by [`study`] (for progress bars), the reference counted as one.
 pub fn planned_runs(config: &AccuracyConfig) -> u64 {
-    let levels = if config.dts.is_empty() { config.levels.max(1) as u64 } else { config.dts.len() as u64 };
-    let prec = if config.f32 { 2 } else { 1 };
+    let levels = if config.frame_ladder {
+        // 1/30 s halved down to about 1e-4 s at most.
+        9
+    } else if config.dts.is_empty() {
+        config.levels.max(1) as u64
+    } else {
+        config.dts.len() as u64
+    };
+    let prec = precisions(config).len() as u64;
     let per: u64 = config
         .integrators
         .iter()
-        .map(|k| levels + if *k == IntegratorKind::Implicit { config.implicit_extra_levels as u64 } else { 0 })
+        .map(|k| {
+            if config.frame_ladder && !k.is_implicit() {
+                1
+            } else {
+                levels
+                    + if *k == IntegratorKind::Implicit && !config.frame_ladder {
+                        config.implicit_extra_levels as u64
+                    } else {
+                        0
+                    }
+            }
+        })
         .sum();
     1 + per * prec
 }
@@ -411,21 +601,31 @@ fn measure<T: Real>(
     threads: usize,
     dt: f64,
     steps: u64,
+    budget: Option<f64>,
 ) -> Result<Point, BackendError> {
-    let out = run(scene, kind, threads, dt, steps)?;
-    let (rms, max) = if out.finite { errors(&out.state, reference) } else { (f64::NAN, f64::NAN) };
-    let energy = if out.finite { crate::energy::total(&scene.model, &out.state) } else { f64::NAN };
+    let out = run(scene, kind, threads, dt, steps, budget)?;
+    let skipped = out.steps < steps && out.finite;
+    let judged = out.finite && !skipped;
+    let (rms, max) = if judged { errors(&out.state, reference) } else { (f64::NAN, f64::NAN) };
+    let energy = if judged { crate::energy::total(&scene.model, &out.state) } else { f64::NAN };
+    let per = |v: u64| v as f64 / out.steps.max(1) as f64;
     Ok(Point {
         dt,
         steps,
         wall_ms: out.wall_s * 1e3,
-        force_evals: out.evals + out.cg,
-        cg_products: out.cg,
+        force_evals: out.evals + out.passes,
+        cg_products: if kind == IntegratorKind::Implicit { out.linear } else { 0 },
         rms_error: rms,
         max_error: max,
         energy_error: (energy - rf.energy) / rf.energy_scale,
-        max_strain: if out.finite { springs.max_strain(&out.state.pos) } else { f64::NAN },
-        stable: out.finite && rms.is_finite(),
+        max_strain: if judged { springs.max_strain(&out.state.pos) } else { f64::NAN },
+        com_error: if judged { com_error(&scene.model, &out.state, reference) } else { f64::NAN },
+        energy,
+        realtime_factor: dt * out.steps as f64 / out.wall_s.max(1e-12),
+        iterations: per(out.iterations),
+        linear_iterations: per(out.linear),
+        stable: judged && rms.is_finite(),
+        skipped,
         pareto_wall: false,
         pareto_evals: false,
     })

@@ -15,7 +15,7 @@ pub mod stability;
 
 use std::time::{Duration, Instant};
 
-pub use accuracy::{AccuracyConfig, AccuracyReport, Curve, Point, Recommendation, Reference};
+pub use accuracy::{AccuracyConfig, AccuracyReport, Curve, Method, Methods, Point, Recommendation, Reference};
 pub use spectrum::{PowerIteration, Spectrum, gershgorin, spectrum};
 pub use stability::{Bound, Prepared, StabilityConfig, StabilityResult, Trial, Verdict, bound, bound_for};
 
