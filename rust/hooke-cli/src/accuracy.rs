@@ -44,10 +44,10 @@ pub struct AccuracyArgs {
     #[arg(long)]
     pub frame_ladder: bool,
     /// The reference's (rk4, f64) first step, s (default: half the finest step)
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub reference_dt: Option<f64>,
     /// Stop a run after this many wall seconds and list it as skipped
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub max_run_seconds: Option<f64>,
     /// Precisions: both (f64 and f32), f64, or f32 (the reference is always f64)
     #[arg(long, default_value = "both")]

@@ -18,7 +18,7 @@ fn accuracy_json_has_one_object_per_integrator_with_order_and_points() {
     ]);
     let objs = json_lines(&out);
     let names: Vec<&str> = objs.iter().map(|o| o["integrator"].as_str().unwrap()).collect();
-    assert_eq!(names, ["euler", "midpoint", "rk4", "verlet", "implicit"]);
+    assert_eq!(names, ["euler", "midpoint", "rk4", "verlet", "implicit", "projective"]);
     for o in &objs {
         assert!(o["order"].is_f64() || o["order"].is_null());
         let points = o["points"].as_array().unwrap();
@@ -38,6 +38,101 @@ fn accuracy_json_has_one_object_per_integrator_with_order_and_points() {
         assert!(!text.is_empty());
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn one_second_study_names_methods_and_writes_the_table() {
+    let dir = out_dir("second");
+    let table = std::path::Path::new(&dir).join("methods.json");
+    let table = table.display().to_string();
+    let out = hooke(&[
+        "accuracy",
+        "--size",
+        "6x6",
+        "--t-end",
+        "0.25",
+        "--frame-ladder",
+        "--precision",
+        "f32",
+        "--integrator",
+        "euler,implicit,projective",
+        "--scheme",
+        "backward-euler,bdf2",
+        "--iterations",
+        "2,8",
+        "--json",
+        "--out",
+        &dir,
+        "--methods-table",
+        &table,
+    ]);
+    let objs = json_lines(&out);
+    let labels: Vec<&str> = objs.iter().map(|o| o["label"].as_str().unwrap()).collect();
+    assert_eq!(
+        labels,
+        [
+            "euler",
+            "implicit",
+            "projective backward-euler direct x2",
+            "projective backward-euler direct x8",
+            "projective bdf2 direct x2",
+            "projective bdf2 direct x8"
+        ]
+    );
+    // Explicit integrators run at their auto step only; the others on 1/30 s halved down to the explicit limit.
+    assert_eq!(objs[0]["points_f32"].as_array().unwrap().len(), 1);
+    let frames: Vec<f64> =
+        objs[2]["points_f32"].as_array().unwrap().iter().map(|p| p["dt"].as_f64().unwrap()).collect();
+    assert!((frames[0] - 0.25 / 8.0).abs() < 1e-12, "coarsest step {} (1/30 s rounded to 0.25/8)", frames[0]);
+    for w in frames.windows(2) {
+        assert!(w[1] < w[0] && w[1] >= w[0] / 2.5);
+    }
+    for o in &objs {
+        for p in o["points_f32"].as_array().unwrap() {
+            for key in ["realtime_factor", "com_error", "energy", "max_strain", "iterations", "stable", "skipped"] {
+                assert!(p.get(key).is_some(), "point lacks {key}: {p}");
+            }
+            assert!(p["realtime_factor"].as_f64().unwrap() > 0.0);
+        }
+    }
+    // The JSON file names the methods; the table holds the same, and `hooke methods` rebuilds it.
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(std::path::Path::new(&dir).join("accuracy.json")).unwrap())
+            .unwrap();
+    let methods = &json["methods"];
+    assert_eq!(methods["baseline"]["integrator"], "euler");
+    let base_rms = methods["baseline"]["rms_error_m"].as_f64().unwrap();
+    if let Some(acc) = methods["accurate"].as_object() {
+        assert!(acc["rms_error_m"].as_f64().unwrap() <= 1.5 * base_rms + 1e-15);
+    }
+    if let Some(rt) = methods["realtime"].as_object() {
+        assert!(rt["realtime_factor"].as_f64().unwrap() >= 1.0);
+    }
+    let written: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&table).unwrap()).unwrap();
+    assert_eq!(written["scenes"][0]["model"], "cloth");
+    assert_eq!(written["scenes"][0]["resolution"], "6x6");
+    assert_eq!(written["scenes"][0]["baseline"], methods["baseline"]);
+    let rebuilt = hooke(&["methods", &format!("{dir}/accuracy.json")]);
+    assert!(rebuilt.status.success(), "{}", String::from_utf8_lossy(&rebuilt.stderr));
+    let rebuilt: serde_json::Value = serde_json::from_str(&String::from_utf8_lossy(&rebuilt.stdout)).unwrap();
+    assert_eq!(rebuilt["scenes"], written["scenes"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_one_second_study_options_exit_2_naming_the_option() {
+    for (args, option) in [
+        (vec!["accuracy", "--size", "5x5", "--precision", "f16"], "--precision"),
+        (vec!["accuracy", "--size", "5x5", "--reference-dt", "-1"], "--reference-dt"),
+        (vec!["accuracy", "--size", "5x5", "--max-run-seconds", "0"], "--max-run-seconds"),
+        (vec!["accuracy", "--size", "5x5", "--frame-ladder", "--dt", "0.001"], "--frame-ladder"),
+        (vec!["accuracy", "--size", "5x5", "--scheme", "rk9"], "--scheme"),
+        (vec!["accuracy", "--size", "5x5", "--iterations", "0"], "--iterations"),
+        (vec!["accuracy", "--scene", "box", "--global-solve", "multigrid"], "--global-solve"),
+        (vec!["methods", "/nonexistent/accuracy.json"], "/nonexistent/accuracy.json"),
+    ] {
+        common::fails_with(&args, &[option]);
+    }
 }
 
 #[test]
