@@ -22,7 +22,7 @@ pub enum MeshError {
         /// What is wrong there.
         message: String,
     },
-    /// A mesh or a request is invalid, e.g. "tet 12 is degenerate (volume 0)".
+    /// A mesh or a request is invalid, e.g. "tet 12 is degenerate: flat, …".
     #[error("{0}")]
     Invalid(String),
 }

@@ -269,7 +269,7 @@ impl TetMesh {
     /// # Errors
     ///
     /// [`MeshError::Invalid`] describing the first violation found, e.g.
-    /// "tet 12 is degenerate (volume 0e0)" or "node 5 is not used by any tet".
+    /// "tet 12 is degenerate: flat, …" or "node 5 is not used by any tet".
     pub fn validate(&self) -> Result<(), MeshError> {
         let n = self.positions.len();
         if let Some(i) = self.positions.iter().position(|p| !p.iter().all(|c| c.is_finite())) {
@@ -291,7 +291,7 @@ impl TetMesh {
             let p = tet.map(|i| self.positions[i as usize]);
             let v = signed_volume(p[0], p[1], p[2], p[3]);
             if is_degenerate(p, v) {
-                return Err(MeshError::Invalid(format!("tet {t} is degenerate (volume {v:e})")));
+                return Err(MeshError::Invalid(format!("tet {t} is degenerate: {}", degeneracy(p, v))));
             }
             if v < 0.0 {
                 return Err(MeshError::Invalid(format!("tet {t} is inverted (volume {v:e})")));
@@ -316,15 +316,39 @@ pub(crate) fn repeated_node(t: [u32; 4]) -> Option<u32> {
     None
 }
 
-/// Whether a tet with corners `p` and signed volume `v` is too flat to be used.
-pub(crate) fn is_degenerate(p: [[f64; 3]; 4], v: f64) -> bool {
+fn longest_edge(p: [[f64; 3]; 4]) -> f64 {
     let mut longest: f64 = 0.0;
     for i in 0..4 {
         for j in i + 1..4 {
             longest = longest.max(norm(sub(p[i], p[j])));
         }
     }
+    longest
+}
+
+/// Whether a tet with corners `p` and signed volume `v` is too flat to be used.
+pub(crate) fn is_degenerate(p: [[f64; 3]; 4], v: f64) -> bool {
+    let longest = longest_edge(p);
     v.is_nan() || v.abs() <= DEGENERATE_RATIO * longest * longest * longest
+}
+
+/// What is wrong with a tet that [`is_degenerate`] refuses, for its error message: a
+/// volume alone does not say it (a needle 1e30 m long has a large one).
+pub(crate) fn degeneracy(p: [[f64; 3]; 4], v: f64) -> String {
+    let longest = longest_edge(p);
+    if !(v.is_finite() && longest.is_finite()) {
+        format!("its coordinates are too large to compute its volume (volume {v:e}, longest edge {longest:e})")
+    } else if v == 0.0 {
+        "flat: its four corners lie in one plane (volume 0)".to_string()
+    } else {
+        // Divided one edge at a time: the cube of a long edge alone can overflow.
+        let ratio = v.abs() / longest / longest / longest;
+        format!(
+            "badly shaped for its edge lengths: volume {:.3e} is {ratio:.1e} times its longest edge \
+             ({longest:.3e}) cubed, and a usable tet needs more than {DEGENERATE_RATIO:e}",
+            v.abs()
+        )
+    }
 }
 
 /// Rotates a triangle (keeping its winding) so that its smallest node is first.

@@ -9,7 +9,7 @@ use std::fs;
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
-use crate::mesh::{is_degenerate, repeated_node, signed_volume};
+use crate::mesh::{degeneracy, is_degenerate, repeated_node, signed_volume};
 use crate::{MeshError, TetMesh};
 
 /// Reads `FILE.node` and the `FILE.ele` beside it (same stem, extension `ele`).
@@ -195,6 +195,13 @@ fn parse_number(lines: &Lines, line: usize, what: &str, field: &str) -> Result<f
     }
 }
 
+/// Room for the entries a header announces, but no more than `text` can hold at `min_line`
+/// bytes per entry: a header's count is not trusted with an allocation before the entries
+/// are read.
+fn capacity(count: usize, text: &str, min_line: usize) -> usize {
+    count.min(text.len() / min_line + 1)
+}
+
 /// The contents of a `.node` file.
 struct Nodes {
     positions: Vec<[f64; 3]>,
@@ -239,13 +246,14 @@ fn parse_node(name: &str, text: &str) -> Result<Nodes, MeshError> {
     if count > u32::MAX as usize {
         return Err(lines.error(hline, format!("too many points ({count})")));
     }
-    let fields = 4 + attributes + markers;
-
-    let mut nodes = Nodes {
-        positions: Vec::with_capacity(count.min(1 << 24)),
-        lines: Vec::with_capacity(count.min(1 << 24)),
-        base: 0,
+    // A count no line could hold is refused here, before it can overflow the field count.
+    let Some(fields) = attributes.checked_add(4 + markers) else {
+        return Err(lines.error(hline, format!("number of attributes {attributes} is too large")));
     };
+
+    // "1 0 0 0" and a line end: no point takes fewer bytes.
+    let room = capacity(count, text, 8);
+    let mut nodes = Nodes { positions: Vec::with_capacity(room), lines: Vec::with_capacity(room), base: 0 };
     for k in 0..count {
         let Some((line, f)) = lines.next_fields() else {
             return Err(lines.error(lines.end_line(), format!("file ends after {k} of {count} points")));
@@ -312,11 +320,14 @@ fn parse_ele(name: &str, text: &str, nodes: &Nodes) -> Result<Elements, MeshErro
         Some(f) => parse_count(&lines, hline, "number of attributes", f)?,
         None => 0,
     };
-    let fields = 1 + per_tet + attributes;
+    let Some(fields) = attributes.checked_add(1 + per_tet) else {
+        return Err(lines.error(hline, format!("number of attributes {attributes} is too large")));
+    };
     let n = nodes.positions.len() as u64;
     let base = u64::from(nodes.base);
 
-    let mut out = Elements { tets: Vec::with_capacity(count.min(1 << 24)), extra_nodes: Vec::new() };
+    // "0 0 1 2 3" and a line end: no tet takes fewer bytes.
+    let mut out = Elements { tets: Vec::with_capacity(capacity(count, text, 10)), extra_nodes: Vec::new() };
     let mut first_index = 0;
     for k in 0..count {
         let Some((line, f)) = lines.next_fields() else {
@@ -328,11 +339,12 @@ fn parse_ele(name: &str, text: &str, nodes: &Nodes) -> Result<Elements, MeshErro
         let index = parse_index(&lines, line, "tet index", f[0])?;
         if k == 0 {
             first_index = index;
-        } else if index != first_index + k as u64 {
-            return Err(lines.error(
-                line,
-                format!("tets must be numbered consecutively: expected {}, found {index}", first_index + k as u64),
-            ));
+        } else if first_index.checked_add(k as u64) != Some(index) {
+            let expected =
+                first_index.checked_add(k as u64).map_or_else(|| format!("{first_index} + {k}"), |e| e.to_string());
+            return Err(
+                lines.error(line, format!("tets must be numbered consecutively: expected {expected}, found {index}"))
+            );
         }
         let mut ids = [0u32; 10];
         for (slot, field) in ids.iter_mut().zip(&f[1..1 + per_tet]) {
@@ -358,7 +370,7 @@ fn parse_ele(name: &str, text: &str, nodes: &Nodes) -> Result<Elements, MeshErro
         let p = tet.map(|v| nodes.positions[v as usize]);
         let vol = signed_volume(p[0], p[1], p[2], p[3]);
         if is_degenerate(p, vol) {
-            return Err(lines.error(line, format!("tet {index} is degenerate (volume {vol:e})")));
+            return Err(lines.error(line, format!("tet {index} is degenerate: {}", degeneracy(p, vol))));
         }
         if vol < 0.0 {
             tet.swap(2, 3);

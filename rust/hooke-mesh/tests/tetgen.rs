@@ -157,6 +157,9 @@ fn node_file_errors_name_the_line() {
         ("4 3 0 0\n1 0 0 0\n3 1 0 0\n4 0 1 0\n5 0 0 1\n", "x.node:3:", "numbered consecutively"),
         ("4 3 0 0\n2 0 0 0\n3 1 0 0\n4 0 1 0\n5 0 0 1\n", "x.node:2:", "0 or 1"),
         ("4 3 0 1\n1 0 0 0 a\n2 1 0 0 0\n3 0 1 0 0\n4 0 0 1 0\n", "x.node:2:", "boundary marker"),
+        // Counts that would overflow the field count (found by the fuzzer).
+        ("4 3 18446744073709551615 1\n", "x.node:1:", "number of attributes 18446744073709551615 is too large"),
+        ("4 3 18446744073709551612 0\n1 0 0 0\n", "x.node:1:", "too large"),
     ];
     for (node, at, what) in cases {
         let msg = error(node, ele);
@@ -181,6 +184,8 @@ fn ele_file_errors_name_the_line() {
         ("1 4 0\n1 1 2 3 4\n# trailing comment\n2 1 2 3 4\n", "x.ele:4:", "extra line"),
         ("2 4 0\n1 1 2 3 4\n3 4 3 2 1\n", "x.ele:3:", "numbered consecutively"),
         ("1 4 1\n1 1 2 3 4 heavy\n", "x.ele:2:", "'heavy' is not a number"),
+        ("1 10 18446744073709551610\n", "x.ele:1:", "number of attributes 18446744073709551610 is too large"),
+        ("2 4 0\n18446744073709551615 1 2 3 4\n0 1 2 3 4\n", "x.ele:3:", "expected 18446744073709551615 + 1, found 0"),
     ];
     for (ele, at, what) in cases {
         let msg = error(node, ele);
@@ -195,7 +200,19 @@ fn degenerate_tets_and_unused_nodes() {
     let flat = "4 3 0 0\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 1 1 0\n";
     let msg = error(flat, "1 4 0\n\n1 1 2 3 4\n");
     assert!(msg.starts_with("x.ele:3:"), "{msg}");
-    assert!(msg.contains("degenerate"), "{msg}");
+    assert!(msg.contains("degenerate: flat"), "{msg}");
+
+    // A needle: its volume (1.7e29) is large, its shape is what is wrong.
+    let needle = "4 3 0 0\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1e30\n";
+    let msg = error(needle, "1 4 0\n1 1 2 3 4\n");
+    assert_eq!(
+        msg,
+        "x.ele:2: tet 1 is degenerate: badly shaped for its edge lengths: volume 1.667e29 is 1.7e-61 times its \
+         longest edge (1.000e30) cubed, and a usable tet needs more than 1e-12"
+    );
+    let huge = "4 3 0 0\n1 0 0 -1e300\n2 1 0 0\n3 0 1 0\n4 0 0 1e300\n";
+    let msg = error(huge, "1 4 0\n1 1 2 3 4\n");
+    assert!(msg.contains("too large to compute its volume"), "{msg}");
 
     // Node 5 is listed but no tet uses it; the error points at its line.
     let extra = "5 3 0 0\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n# spare\n5 2 2 2\n";
@@ -205,4 +222,32 @@ fn degenerate_tets_and_unused_nodes() {
     // Names are used as given.
     let err = parse_tetgen("dir/mesh.node", flat, "dir/mesh.ele", "1 4 0\n1 1 2 3 4\n").unwrap_err();
     assert!(matches!(&err, MeshError::Parse { file, line: 2, .. } if file == "dir/mesh.ele"));
+}
+
+/// The TetGen files in `tests/fixtures/tetgen` (the fuzzer's seeds too).
+fn fixture(name: &str) -> TetMesh {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/tetgen").join(name);
+    read_tetgen(&path).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+#[test]
+fn reads_files_tetgen_wrote() {
+    // The unit cube of `cube.poly`, meshed by TetGen 1.5 with -pqAa0.05 (1-based, boundary
+    // markers, region attributes), -pzq (0-based), -pqo2 (10-node tets) and, from
+    // `cube-attributes.poly`, -pqa0.2 (one attribute per point).
+    for (name, nodes, tets) in [
+        ("cube-region.node", 50, 68),
+        ("cube-zero-based.node", 8, 6),
+        ("cube-10-node.node", 8, 6),
+        ("cube-attributes.node", 20, 22),
+    ] {
+        let mesh = fixture(name);
+        assert_eq!((mesh.node_count(), mesh.tets.len()), (nodes, tets), "{name}");
+        assert!(mesh.validate().is_ok(), "{name}");
+        let volume: f64 = (0..mesh.tets.len()).map(|t| mesh.tet_volume(t)).sum();
+        assert!((volume - 1.0).abs() < 1e-12, "{name}: volume {volume}");
+    }
+    let mesh = fixture("two-tets-comments.node");
+    assert_eq!((mesh.node_count(), mesh.tets.len()), (5, 2));
+    assert!((mesh.tet_volume(1) - 1.0 / 3.0).abs() < 1e-15);
 }
