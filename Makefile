@@ -6,7 +6,7 @@ export PATH := $(HOME)/.cargo/bin:$(PATH)
 export NODEVICE_SELECT := 1
 HOOKE := target/release/hooke
 
-.PHONY: all setup build demo bench test test-fast lint gpu-deps android ios clean
+.PHONY: all setup build demo bench test test-fast lint gpu-deps android ios clean fuzz fuzz-smoke test-aarch64
 
 all: build
 
@@ -45,9 +45,22 @@ gpu-deps:
 
 # Every test: formatting, lints, unit/integration tests (release: the 1,000-step checks are real).
 # The GPU tests run on lavapipe where it is installed (NODEVICE_SELECT: no display probing).
-test: lint gpu-deps test-kotlin test-swift test-android-core test-ios-core check-mobile
+test: lint gpu-deps test-kotlin test-swift test-android-core test-ios-core check-mobile test-aarch64 fuzz-smoke
 	if [ -f $(LVP_ICD) ]; then export WGPU_BACKEND=vulkan VK_ICD_FILENAMES=$(LVP_ICD) NODEVICE_SELECT=1; fi; \
 	RUST_BACKTRACE=0 $(CARGO) test --release --workspace
+
+# The core's tests that matter on the phones, built for aarch64 and run under qemu-user
+# (installs qemu-user and the cross linker with apt and the target with rustup, once).
+test-aarch64: setup
+	bash scripts/test-aarch64.sh
+
+# Coverage-guided fuzzing of the TetGen reader: a short smoke here, `make fuzz` for ten minutes
+# (cargo-fuzz is installed once into ~/.cache/hooke).
+fuzz-smoke: setup
+	bash scripts/fuzz.sh 15
+
+fuzz: setup
+	bash scripts/fuzz.sh 600
 
 # Quick iteration: the core's tests only.
 test-fast:

@@ -18,16 +18,20 @@ fn same_bits(a: &State<f32>, b: &State<f32>) -> bool {
     bits(a) == bits(b)
 }
 
-/// Steps for the 1,000-step checks (fewer in unoptimised builds, where they are slow).
-const STEPS: u64 = if cfg!(debug_assertions) { 60 } else { 1000 };
+/// Steps for the 1,000-step checks (fewer in unoptimised builds, where they are slow);
+/// `HOOKE_DETERMINISM_STEPS` sets it (the emulated aarch64 run in `make test` takes 100).
+fn steps() -> u64 {
+    let default = if cfg!(debug_assertions) { 60 } else { 1000 };
+    std::env::var("HOOKE_DETERMINISM_STEPS").ok().and_then(|s| s.parse().ok()).unwrap_or(default)
+}
 
 #[test]
 fn cloth_serial_equals_threads_for_every_integrator() {
     // 3 threads on 64 rows: uneven bands, each recomputing the rows above it.
     let scene = ClothSpec::new(40, 64).build::<f32>().unwrap();
     for kind in IntegratorKind::ALL {
-        let serial = run(&scene, kind, Box::new(Cpu::serial()), STEPS);
-        let threads = run(&scene, kind, Box::new(Cpu::threads(3).unwrap().with_min_parallel(0)), STEPS);
+        let serial = run(&scene, kind, Box::new(Cpu::serial()), steps());
+        let threads = run(&scene, kind, Box::new(Cpu::threads(3).unwrap().with_min_parallel(0)), steps());
         assert!(same_bits(&serial, &threads), "{kind:?}: serial and threads differ");
         assert!(serial.pos.sum_f64()[1] < 0.0, "{kind:?}: the cloth should fall");
     }
@@ -36,8 +40,8 @@ fn cloth_serial_equals_threads_for_every_integrator() {
 #[test]
 fn cloth_big_enough_to_split_by_default_matches() {
     let scene = ClothSpec::new(100, 80).build::<f32>().unwrap();
-    let serial = run(&scene, IntegratorKind::Euler, Box::new(Cpu::serial()), STEPS / 4);
-    let threads = run(&scene, IntegratorKind::Euler, Box::new(Cpu::threads(2).unwrap()), STEPS / 4);
+    let serial = run(&scene, IntegratorKind::Euler, Box::new(Cpu::serial()), steps() / 4);
+    let threads = run(&scene, IntegratorKind::Euler, Box::new(Cpu::threads(2).unwrap()), steps() / 4);
     assert!(same_bits(&serial, &threads));
 }
 
@@ -69,8 +73,8 @@ fn tet_scenes_serial_equal_threads_for_every_integrator() {
     for shape in [Shape::Box, Shape::Sphere, Shape::Torus] {
         let scene = TetSpec::shape(shape, Resolution::Small).build::<f32>().unwrap();
         for kind in IntegratorKind::ALL {
-            let serial = run(&scene, kind, Box::new(Cpu::serial()), STEPS);
-            let threads = run(&scene, kind, Box::new(Cpu::threads(3).unwrap().with_min_parallel(0)), STEPS);
+            let serial = run(&scene, kind, Box::new(Cpu::serial()), steps());
+            let threads = run(&scene, kind, Box::new(Cpu::threads(3).unwrap().with_min_parallel(0)), steps());
             assert!(same_bits(&serial, &threads), "{shape:?} {kind:?}: serial and threads differ");
         }
     }
@@ -80,8 +84,8 @@ fn tet_scenes_serial_equal_threads_for_every_integrator() {
 fn drop_scene_serial_equals_threads() {
     let scene = hooke::DropSpec { target_nodes: 7282 }.to_tet().unwrap().build::<f32>().unwrap();
     assert!(scene.model.bodies.len() >= 3);
-    let serial = run(&scene, IntegratorKind::Verlet, Box::new(Cpu::serial()), STEPS / 4);
-    let threads = run(&scene, IntegratorKind::Verlet, Box::new(Cpu::threads(2).unwrap()), STEPS / 4);
+    let serial = run(&scene, IntegratorKind::Verlet, Box::new(Cpu::serial()), steps() / 4);
+    let threads = run(&scene, IntegratorKind::Verlet, Box::new(Cpu::threads(2).unwrap()), steps() / 4);
     assert!(same_bits(&serial, &threads));
 }
 
