@@ -218,7 +218,8 @@ impl<T: Real> Simulation<T> {
             TimeStep::Fixed(dt) => dt,
             TimeStep::Auto => study::auto_dt(self.integrator.kind(), self.spectrum()),
         };
-        if !(dt.is_finite() && dt > 0.0) || T::from_f64(dt) <= T::ZERO {
+        // Also refused: a dt that f32 rounds to 0 or to infinity.
+        if !(dt.is_finite() && dt > 0.0) || T::from_f64(dt) <= T::ZERO || !T::from_f64(dt).is_finite() {
             return Err(SimError::InvalidDt(dt));
         }
         self.dt = T::from_f64(dt);

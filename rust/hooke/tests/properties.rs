@@ -141,7 +141,7 @@ proptest! {
             Field::Structural, Field::Shear, Field::Bending, Field::Damping, Field::Density, Field::Drag,
         ]),
         bad in prop::sample::select(vec![f64::NAN, -1.0, f64::INFINITY, -1e-9]),
-        bad_dt in prop::sample::select(vec![0.0, -1e-3, f64::NAN, f64::INFINITY]),
+        bad_dt in prop::sample::select(vec![0.0, -1e-3, f64::NAN, f64::INFINITY, 1e39, f64::MAX, 1e-46]),
         kind in integrator(),
     ) {
         match field {
@@ -153,8 +153,8 @@ proptest! {
             Field::Drag => spec.drag = bad,
         }
         prop_assert!(spec.build::<f32>().is_err(), "accepted {spec:?}");
-        // Bad time steps are typed too.
-        let good = ClothSpec::new(3, 3).build::<f64>().unwrap();
+        // Bad time steps are typed too, including those f32 cannot hold (0 or infinite there).
+        let good = ClothSpec::new(3, 3).build::<f32>().unwrap();
         let r = Simulation::new(good, kind, Box::new(Cpu::serial()), Some(bad_dt));
         prop_assert!(matches!(r, Err(SimError::InvalidDt(_))), "dt {bad_dt}");
     }
