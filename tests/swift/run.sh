@@ -8,7 +8,8 @@
 # Usage: tests/swift/run.sh [LIB_DIR] [BINDINGS_DIR]   (defaults: target/release, target/bindings/swift)
 # Env: WGPU_BACKEND, VK_ICD_FILENAMES, NODEVICE_SELECT, HOOKE_GPU_ADAPTER and CI pass into the chroot
 # (make test-swift sets lavapipe's); HOOKE_SWIFT_CHROOT (default $HOME/.cache/hooke/swift-chroot), HOOKE_DEBIAN_MIRROR
-# (default: the Debian mirror this machine's apt sources name). Needs root (chroot, mount).
+# (default: the Debian mirror this machine's apt sources name; where they name none, set it to a
+# Debian archive URL, the directory holding dists/ and pool/). Needs root (chroot, mount).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 LIB_DIR=$(realpath "${1:-target/release}")
@@ -22,18 +23,24 @@ for f in Hooke.swift HookeFFI.h HookeFFI.modulemap; do
 done
 [[ $(id -u) == 0 ]] || { echo "test-swift: needs root (debootstrap, chroot, mount /proc)"; exit 1; }
 
-# The Debian mirror the host's apt already uses (deb lines or deb822 URIs:), not the security one.
+# The Debian mirror the host's apt already uses (deb lines or deb822 URIs:), not the security one;
+# nothing when the sources name none.
 debian_mirror() {
-    local m
-    m=$(cat /etc/apt/sources.list /etc/apt/sources.list.d/*.list /etc/apt/sources.list.d/*.sources 2>/dev/null \
+    cat /etc/apt/sources.list /etc/apt/sources.list.d/*.list /etc/apt/sources.list.d/*.sources 2>/dev/null \
         | grep -E '^[[:space:]]*(deb[[:space:]]|URIs:)' | grep -oE 'https?://[^][:space:]]+' \
-        | grep -vE 'security' | grep -E '/debian/?$' | head -1 || true)
-    echo "${m:-http://deb.debian.org/debian}"
+        | grep -vE 'security' | grep -E '/debian/?$' | head -1 || true
 }
 
 if [[ ! -f $ROOT/.hooke-ready ]]; then
-    command -v debootstrap >/dev/null || apt-get install -y -q debootstrap >/dev/null
     mirror=${HOOKE_DEBIAN_MIRROR:-$(debian_mirror)}
+    # A guessed host could be unreachable or unwanted here: ask rather than pick one.
+    if [[ -z $mirror ]]; then
+        echo "test-swift: no Debian mirror in this machine's apt sources (/etc/apt/sources.list and" \
+            "/etc/apt/sources.list.d/) to make the trixie chroot from. Set HOOKE_DEBIAN_MIRROR to a Debian" \
+            "archive URL (the directory holding dists/ and pool/), e.g. HOOKE_DEBIAN_MIRROR=http://<mirror>/debian make test"
+        exit 1
+    fi
+    command -v debootstrap >/dev/null || apt-get install -y -q debootstrap >/dev/null
     echo "test-swift: creating the trixie chroot in $ROOT from $mirror (once; about 3 GB)"
     tmp=$ROOT.tmp
     if mountpoint -q "$tmp/proc" 2>/dev/null; then umount "$tmp/proc"; fi
