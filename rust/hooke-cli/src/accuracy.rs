@@ -169,9 +169,7 @@ pub fn run(args: &AccuracyArgs) -> Result<(), CliError> {
     if args.levels == 0 || args.levels > 16 {
         return Err(CliError::option("--levels", format!("{}: expected 1 to 16", args.levels)));
     }
-    if args.threads == 0 {
-        return Err(CliError::option("--threads", "must be at least 1"));
-    }
+    let threads = crate::scenes::threads(Some(args.threads))?;
     let f32 = match args.precision.as_str() {
         "both" => true,
         "f64" => false,
@@ -185,7 +183,7 @@ pub fn run(args: &AccuracyArgs) -> Result<(), CliError> {
         levels: args.levels,
         integrators,
         f32,
-        threads: args.threads,
+        threads,
         ..AccuracyConfig::default()
     };
     let pb = progress(accuracy::planned_runs(&config), args.json, format!("accuracy {} {}", label.scene, label.size));

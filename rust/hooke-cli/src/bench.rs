@@ -82,6 +82,10 @@ pub struct Record {
     pub sum_xyz: f64,
     pub sum_y: f64,
     pub peak_rss_mb: Option<f64>,
+    /// Resident memory after the check steps and at the end of the run, MB: over a long run
+    /// (`--settle`) the two show whether memory stays flat.
+    pub rss_after_check_mb: Option<f64>,
+    pub rss_end_mb: Option<f64>,
     pub adapter: Option<String>,
     /// Work per timed step (mean, rounded; null where the backend does not count it).
     pub springs_evaluated: Option<u64>,
@@ -152,6 +156,8 @@ impl Record {
             sum_xyz: sums.iter().sum(),
             sum_y: sums[1],
             peak_rss_mb: rss::peak_mb(),
+            rss_after_check_mb: None,
+            rss_end_mb: rss::current_mb(),
             adapter: run.adapter,
             springs_evaluated: timing.work.map(|w| w.springs_evaluated),
             nodes_integrated: timing.work.map(|w| w.nodes_integrated),
@@ -268,9 +274,10 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     let ints = integrators(&args.integrator)?;
     let backs = backends(&args.backend)?;
     let layout = parse_layout(args.layout.as_deref())?;
-    let threads = args.threads.unwrap_or_else(scenes::default_threads);
-    if threads == 0 {
-        return Err(CliError::option("--threads", "must be at least 1"));
+    let threads = scenes::threads(args.threads)?;
+    // No timed step, no timing: a median of nothing would print NaN.
+    if args.steps == 0 {
+        return Err(CliError::option("--steps", "must be at least 1 (the steps that are timed)"));
     }
     if let Some(dt) = args.dt.filter(|dt| !(dt.is_finite() && *dt > 0.0)) {
         return Err(CliError::option("--dt", format!("{dt}: must be a finite number > 0")));
@@ -299,12 +306,8 @@ fn run_all<T: Real>(
     threads: usize,
     layout: Option<Layout>,
 ) -> Result<(), CliError> {
-    if !args.json {
-        println!(
-            "{:<8} {:<10} {:>8} {:>9} {:<9} {:<12} {:>3} {:>10} {:>9} {:>9} {:>16}",
-            "scene", "size", "nodes", "springs", "integr.", "backend", "thr", "ms/step", "force", "integr.", "sum_y"
-        );
-    }
+    // The header goes out with the first row, so a run that fails first prints only its error.
+    let mut header = !args.json;
     for &kind in ints {
         for &back in backs {
             // Pairs a GPU backend cannot run are skipped under `all`, an error when named.
@@ -317,6 +320,22 @@ fn run_all<T: Real>(
             if args.json {
                 println!("{}", serde_json::to_string(&rec).unwrap_or_default());
             } else {
+                if std::mem::take(&mut header) {
+                    println!(
+                        "{:<8} {:<10} {:>8} {:>9} {:<9} {:<12} {:>3} {:>10} {:>9} {:>9} {:>16}",
+                        "scene",
+                        "size",
+                        "nodes",
+                        "springs",
+                        "integr.",
+                        "backend",
+                        "thr",
+                        "ms/step",
+                        "force",
+                        "integr.",
+                        "sum_y"
+                    );
+                }
                 println!(
                     "{:<8} {:<10} {:>8} {:>9} {:<9} {:<12} {:>3} {:>10.4} {:>9.4} {:>9.4} {:>16.9}",
                     rec.scene,
@@ -374,6 +393,7 @@ fn bench_one<T: Real>(
     }
     sim.check()?;
     let sums = sim.state().pos.sum_f64();
+    let rss_after_check = rss::current_mb();
     if args.settle > 0.0 {
         pb.set_message(format!("settling {} s", args.settle));
         sim.run((args.settle / sim.dt()).ceil() as u64)?;
@@ -390,5 +410,7 @@ fn bench_one<T: Real>(
         adapter: crate::gpu::adapter_for(back),
         bodies,
     };
-    Ok(Record::new(label, kind, back, run, args.check_steps, &timing, sums))
+    let mut record = Record::new(label, kind, back, run, args.check_steps, &timing, sums);
+    record.rss_after_check_mb = rss_after_check;
+    Ok(record)
 }

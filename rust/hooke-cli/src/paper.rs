@@ -109,7 +109,7 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
     if !(args.budget.is_finite() && args.budget >= 0.0) {
         return Err(CliError::option("--budget", format!("{}: must be a number of seconds >= 0", args.budget)));
     }
-    let threads = args.threads.unwrap_or_else(scenes::default_threads);
+    let threads = scenes::threads(args.threads)?;
     let backends = if args.backends == "all" {
         // A CPU rasteriser (lavapipe) is for correctness, not for a timing table.
         let software = crate::gpu::software_adapter();

@@ -160,7 +160,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         let ms = start.elapsed().as_secs_f64() * 1e3;
         (hooke_gpu::encode_png(&rgba, w, h).map_err(render_err)?, sim.time(), ms)
     } else {
-        let threads = args.threads.unwrap_or_else(scenes::default_threads);
+        let threads = scenes::threads(args.threads)?;
         let backend = scenes::make_backend::<f32>(&args.backend, threads, None, None)?;
         let mut sim = Simulation::new(scene.clone(), kind, backend, args.dt)?;
         sim.run(args.steps)?;

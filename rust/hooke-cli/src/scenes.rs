@@ -226,3 +226,22 @@ pub fn make_backend<T: Real>(
 pub fn default_threads() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
+
+/// The worker threads to run with: `--threads` (at least 1), at most one per core, or every
+/// core by default. More threads than cores only take turns on them, so a larger request is
+/// capped, with a warning, and the records report the threads that ran.
+///
+/// # Errors
+/// `--threads` 0.
+pub fn threads(requested: Option<usize>) -> Result<usize, CliError> {
+    let cores = default_threads();
+    match requested {
+        None => Ok(cores),
+        Some(0) => Err(CliError::option("--threads", "must be at least 1")),
+        Some(n) if n > cores => {
+            eprintln!("hooke: warning: --threads {n}: this machine has {cores} cores; using {cores}");
+            Ok(cores)
+        }
+        Some(n) => Ok(n),
+    }
+}

@@ -195,11 +195,17 @@ fn tetgen_meshes_run_and_bad_files_name_file_and_line() {
     let missing = d.join("missing.node");
     fails_with(&["bench", "--mesh", missing.to_str().unwrap()], &["missing.node"]);
 
-    let cases: [(&str, &str, &str, &[&str]); 5] = [
+    let cases: [(&str, &str, &str, &[&str]); 6] = [
         ("short", "5 3 0 0\n1 0 0 0\n2 1 0 0\n", ELE, &["short.node:"]),
         ("nan", "5 3 0 0\n1 0 0 0\n2 1 0 0\n3 0 nan 0\n4 0 0 1\n5 1 1 1\n", ELE, &["nan.node:4"]),
         ("range", NODE, "2 4 0\n1 1 2 3 4\n2 2 3 4 9\n", &["range.ele:3"]),
         ("flat", NODE, "2 4 0\n1 1 2 3 4\n2 1 2 3 3\n", &["flat.ele:3"]),
+        (
+            "needle",
+            "5 3 0 0\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n5 1 1 1e30\n",
+            ELE,
+            &["needle.ele:3", "badly shaped for its edge lengths"],
+        ),
         ("count", NODE, "3 4 0\n1 1 2 3 4\n2 2 3 4 5\n", &["count.ele:"]),
     ];
     for (tag, node_text, ele_text, needles) in cases {
@@ -256,4 +262,37 @@ fn bad_skip_options_exit_2_naming_the_option() {
     fails_with(&["bench", "--gravity", "inf"], &["--gravity"]);
     fails_with(&["bench", "--drag", "-1"], &["drag"]);
     fails_with(&["bench", "--bending", "-5"], &["bending"]);
+}
+
+#[test]
+fn bench_without_timed_steps_or_with_an_early_error_prints_no_table() {
+    fails_with(&["bench", "--steps", "0"], &["--steps", "at least 1"]);
+    for args in [&["bench", "--steps", "0"][..], &["bench", "--scene", "box", "--layout", "stencil"]] {
+        let out = hooke(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert_eq!(String::from_utf8_lossy(&out.stdout), "", "{args:?}: the table header came before the error");
+    }
+    // A run that succeeds prints the header once, above its first row.
+    let out = hooke(&["bench", "--size", "8x8", "--integrator", "all", "--steps", "2", "--check-steps", "2"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(lines[0].starts_with("scene") && lines.len() == 6, "{text}");
+    assert_eq!(lines.iter().filter(|l| l.starts_with("scene")).count(), 1, "{text}");
+}
+
+#[test]
+fn more_threads_than_cores_are_capped_with_a_warning() {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let many = (cores + 998).to_string();
+    let out =
+        hooke(&["bench", "--size", "10x10", "--backend", "threads", "--threads", &many, "--steps", "2", "--json"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(&format!("warning: --threads {many}: this machine has {cores} cores; using {cores}")),
+        "{err}"
+    );
+    assert_eq!(json_lines(&out)[0]["threads"], cores);
+    let out = hooke(&["bench", "--size", "10x10", "--backend", "threads", "--threads", "1", "--steps", "2", "--json"]);
+    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(json_lines(&out)[0]["threads"], 1);
 }

@@ -21,7 +21,7 @@ fn cases() -> u32 {
 fn config(cases: u32) -> Config {
     let mut config = Config { cases, failure_persistence: None, ..Config::default() };
     if std::env::var_os("PROPTEST_RNG_SEED").is_none() {
-        config.rng_seed = RngSeed::Fixed(0x4B4F_4F4B_45);
+        config.rng_seed = RngSeed::Fixed(0x004B_4F4F_4B45);
     }
     config
 }
