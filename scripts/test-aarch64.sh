@@ -5,8 +5,9 @@
 #
 # Installs what it needs once (Debian: qemu-user, gcc-aarch64-linux-gnu, libc6-dev-arm64-cross;
 # rustup: the aarch64 target). Emulation runs about 20x slower than this machine, so the long
-# cases run shorter (HOOKE_DETERMINISM_STEPS) or are left to the native run: the 700x500
-# reference sum and the 1.5 s floor-contact run, which check arithmetic the other cases cover.
+# cases run shorter (HOOKE_DETERMINISM_STEPS) or are left to the native run: the 200x200 and
+# 700x500 reference sums and the 1.5 s floor-contact run, which check arithmetic the other cases
+# cover.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
@@ -27,5 +28,5 @@ export HOOKE_DETERMINISM_STEPS=${HOOKE_DETERMINISM_STEPS:-100}
 export HOOKE_PROPERTY_CASES=${HOOKE_PROPERTY_CASES:-16}
 start=$SECONDS
 cargo test --release -p hooke --target "$target" --test reference --test determinism --test simd --test properties -- \
-  --skip cloth_700x500 --skip tet_bodies_fall_bounce
+  --skip cloth_700x500 --skip cloth_200x200 --skip tet_bodies_fall_bounce
 echo "test-aarch64: passed under $(qemu-aarch64 --version | head -n 1) in $((SECONDS - start)) s"
