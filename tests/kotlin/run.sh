@@ -4,7 +4,8 @@
 # release library through JNA, then print the FFI benchmark figures.
 #
 # Usage: tests/kotlin/run.sh [LIB_DIR] [BINDINGS_DIR]   (defaults: target/release, target/bindings/kotlin)
-# Env: HOOKE_CACHE (default $HOME/.cache/hooke), KOTLIN_VERSION (default 2.4.20).
+# Env: HOOKE_CACHE (default $HOME/.cache/hooke), KOTLIN_VERSION (default 2.4.20); HOOKE_SOAK_FRAMES=N
+# also runs the soak (tests/kotlin/Soak.kt: N frames of two scenes, memory flat within 1 MB).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 LIB_DIR=$(realpath "${1:-target/release}")
@@ -29,4 +30,11 @@ export RUST_BACKTRACE=0
 "${RUN[@]}" org.junit.runner.JUnitCore dev.hooke.test.SimulationTest
 tested=$SECONDS
 "${RUN[@]}" dev.hooke.test.BenchKt
-echo "test-kotlin: ok (compile ${compiled}s, JUnit $((tested - compiled))s, bench $((SECONDS - tested))s)"
+benched=$SECONDS
+if [[ -n ${HOOKE_SOAK_FRAMES:-} ]]; then
+    # A fixed heap, touched up front, and no JIT: then garbage and compiled code do not move RSS,
+    # native memory would.
+    java -Xint -Xms256m -Xmx256m -XX:+AlwaysPreTouch -XX:+UseSerialGC -Djna.library.path="$LIB_DIR" \
+        -cp "$OUT/hooke-tests.jar:$KLIB/kotlin-stdlib.jar:$CP" dev.hooke.test.SoakKt
+fi
+echo "test-kotlin: ok (compile ${compiled}s, JUnit $((tested - compiled))s, bench $((benched - tested))s${HOOKE_SOAK_FRAMES:+, soak $((SECONDS - benched))s})"
