@@ -17,6 +17,13 @@ cd "$(dirname "$0")/.."
 root=$PWD
 export PATH="$HOME/.cargo/bin:$PATH"
 
+# libfuzzer-sys compiles libFuzzer's C++ sources.
+if ! command -v c++ >/dev/null; then
+  command -v apt-get >/dev/null || { echo "fuzz: needs a C++ compiler (Debian: g++)"; exit 1; }
+  sudo=$([ "$(id -u)" = 0 ] || echo sudo)
+  $sudo apt-get install -y g++ || { $sudo apt-get update && $sudo apt-get install -y g++; }
+fi
+
 cache=${HOOKE_CACHE:-$HOME/.cache/hooke}
 tools=$cache/cargo-fuzz
 if [ ! -x "$tools/bin/cargo-fuzz" ]; then
