@@ -298,6 +298,13 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     }
 }
 
+fn print_header() {
+    println!(
+        "{:<8} {:<10} {:>8} {:>9} {:<9} {:<12} {:>3} {:>10} {:>9} {:>9} {:>16}",
+        "scene", "size", "nodes", "springs", "integr.", "backend", "thr", "ms/step", "force", "integr.", "sum_y"
+    );
+}
+
 fn run_all<T: Real>(
     args: &BenchArgs,
     label: &SceneLabel,
@@ -321,20 +328,7 @@ fn run_all<T: Real>(
                 println!("{}", serde_json::to_string(&rec).unwrap_or_default());
             } else {
                 if std::mem::take(&mut header) {
-                    println!(
-                        "{:<8} {:<10} {:>8} {:>9} {:<9} {:<12} {:>3} {:>10} {:>9} {:>9} {:>16}",
-                        "scene",
-                        "size",
-                        "nodes",
-                        "springs",
-                        "integr.",
-                        "backend",
-                        "thr",
-                        "ms/step",
-                        "force",
-                        "integr.",
-                        "sum_y"
-                    );
+                    print_header();
                 }
                 println!(
                     "{:<8} {:<10} {:>8} {:>9} {:<9} {:<12} {:>3} {:>10.4} {:>9.4} {:>9.4} {:>16.9}",
