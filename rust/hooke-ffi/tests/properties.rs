@@ -287,7 +287,9 @@ fn run_calls(sim: Arc<Simulation>, calls: &[Call], alone: bool) -> Result<(), Te
     let nodes = sim.node_count() as usize;
     for call in calls {
         let before = sim.config();
-        let gpu_involved = before.backend == Backend::Gpu
+        // With another thread on `sim`, its backend may have changed since `before`.
+        let gpu_involved = !alone
+            || before.backend == Backend::Gpu
             || before.backend == Backend::GpuHybrid
             || matches!(call, Call::SetBackend(Backend::Gpu | Backend::GpuHybrid));
         let result: Result<(), HookeError> = match call {
