@@ -309,9 +309,7 @@ pub fn run(args: &AccuracyArgs) -> Result<(), CliError> {
     if args.levels == 0 || args.levels > 16 {
         return Err(CliError::option("--levels", format!("{}: expected 1 to 16", args.levels)));
     }
-    if args.threads == 0 {
-        return Err(CliError::option("--threads", "must be at least 1"));
-    }
+    let threads = crate::scenes::threads(Some(args.threads))?;
     let (f64, f32) = match args.precision.as_str() {
         "both" => (true, true),
         "f64" => (true, false),
@@ -339,7 +337,7 @@ pub fn run(args: &AccuracyArgs) -> Result<(), CliError> {
         integrators,
         f32,
         f64,
-        threads: args.threads,
+        threads,
         frame_ladder: args.frame_ladder,
         reference_dt: args.reference_dt,
         max_run_seconds: args.max_run_seconds,
@@ -395,7 +393,7 @@ pub fn run(args: &AccuracyArgs) -> Result<(), CliError> {
     let full = ReportOut {
         scene: label.scene.clone(),
         size: label.size.clone(),
-        threads: args.threads,
+        threads,
         machine: crate::methods::this_machine(),
         t_end: report.t_end,
         nodes: report.nodes,
@@ -433,7 +431,7 @@ pub fn run(args: &AccuracyArgs) -> Result<(), CliError> {
     let svg_path = args.out.join("accuracy.svg");
     write(&svg_path, &svg(&report, &format!("{} {}", label.scene, label.size)))?;
     if let Some(table) = &args.methods_table {
-        crate::methods::merge(table, &label, report.nodes, args.threads, args.t_end, &full.methods)?;
+        crate::methods::merge(table, &label, report.nodes, threads, args.t_end, &full.methods)?;
     }
 
     if args.json {
