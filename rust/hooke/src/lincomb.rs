@@ -44,3 +44,32 @@ fn axpy_sum_body<T: Real>(out: &mut [T], y: &[T], s: T, a: &[T], b: &[T]) {
         out[i] = y[i] + s * (a[i] + b[i]);
     }
 }
+
+/// Lanes of the f64 accumulators in [`dot`]: independent partial sums the
+/// compiler keeps in vector registers (a single running sum would force one
+/// add at a time, since float additions are not reassociated).
+const DOT_LANES: usize = 8;
+
+multiversion! {
+    /// `Σ a[i] b[i]` in f64, summed in a fixed order (lanes, then lanes in
+    /// order), so every SIMD variant gives the same bits.
+    pub fn dot<T: Real>(a: &[T], b: &[T]) -> f64 => dot_body
+}
+
+#[inline(always)]
+fn dot_body<T: Real>(a: &[T], b: &[T]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; DOT_LANES];
+    let (ac, bc) = (a.chunks_exact(DOT_LANES), b.chunks_exact(DOT_LANES));
+    let (ar, br) = (ac.remainder(), bc.remainder());
+    for (x, y) in ac.zip(bc) {
+        for l in 0..DOT_LANES {
+            acc[l] += x[l].to_f64() * y[l].to_f64();
+        }
+    }
+    for (l, (x, y)) in ar.iter().zip(br).enumerate() {
+        acc[l] += x.to_f64() * y.to_f64();
+    }
+    acc.iter().sum()
+}

@@ -67,17 +67,22 @@ impl SimdLevel {
 /// Defines `$name` dispatching to variants of the `#[inline(always)]` function `$body`.
 macro_rules! multiversion {
     ($(#[$m:meta])* $vis:vis fn $name:ident<$T:ident: Real $(, const $C:ident: bool)*>($($arg:ident: $ty:ty),* $(,)?) => $body:ident) => {
+        $crate::simd::multiversion! {
+            $(#[$m])* $vis fn $name<$T: Real $(, const $C: bool)*>($($arg: $ty),*) -> () => $body
+        }
+    };
+    ($(#[$m:meta])* $vis:vis fn $name:ident<$T:ident: Real $(, const $C:ident: bool)*>($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty => $body:ident) => {
         $(#[$m])*
-        #[allow(clippy::too_many_arguments)]
-        $vis fn $name<$T: Real $(, const $C: bool)*>($($arg: $ty),*) {
+        #[allow(clippy::too_many_arguments, clippy::unused_unit)]
+        $vis fn $name<$T: Real $(, const $C: bool)*>($($arg: $ty),*) -> $ret {
             #[cfg(target_arch = "x86_64")]
             {
                 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma")]
-                #[allow(clippy::too_many_arguments)]
-                unsafe fn avx512<$T: Real $(, const $C: bool)*>($($arg: $ty),*) { $body::<$T $(, $C)*>($($arg),*) }
+                #[allow(clippy::too_many_arguments, clippy::unused_unit)]
+                unsafe fn avx512<$T: Real $(, const $C: bool)*>($($arg: $ty),*) -> $ret { $body::<$T $(, $C)*>($($arg),*) }
                 #[target_feature(enable = "avx2,fma")]
-                #[allow(clippy::too_many_arguments)]
-                unsafe fn avx2<$T: Real $(, const $C: bool)*>($($arg: $ty),*) { $body::<$T $(, $C)*>($($arg),*) }
+                #[allow(clippy::too_many_arguments, clippy::unused_unit)]
+                unsafe fn avx2<$T: Real $(, const $C: bool)*>($($arg: $ty),*) -> $ret { $body::<$T $(, $C)*>($($arg),*) }
                 match $crate::simd::SimdLevel::current() {
                     // SAFETY: the level is only reported when the CPU has these features.
                     $crate::simd::SimdLevel::Avx512 => return unsafe { avx512::<$T $(, $C)*>($($arg),*) },

@@ -17,6 +17,7 @@
 
 use super::sums::BlockSums;
 use crate::backend::{Backend, Block, Out};
+use crate::lincomb::dot;
 use crate::{ActiveSet, Real, Vec3s};
 
 /// Most differences kept.
@@ -103,24 +104,16 @@ impl<T: Real> Anderson<T> {
                             ndf[c][k] = fc[k] - fpc[k];
                             ndg[c][k] = gc[k] - gpc[k];
                         }
-                        for k in 0..r.len() {
-                            let (a, b) = (ndf[c][k].to_f64(), fc[k].to_f64());
-                            acc[0] += a * a;
-                            acc[WINDOW] += a * b;
-                        }
+                        acc[0] += dot(ndf[c], ndf[c]);
+                        acc[WINDOW] += dot(ndf[c], fc);
                         for (j, d) in others.iter().enumerate() {
                             let Some(d) = d else { continue };
                             let dc = &super::super::comp(d, c)[r.clone()];
-                            for k in 0..r.len() {
-                                acc[j] += ndf[c][k].to_f64() * dc[k].to_f64();
-                                acc[WINDOW + j] += dc[k].to_f64() * fc[k].to_f64();
-                            }
+                            acc[j] += dot(ndf[c], dc);
+                            acc[WINDOW + j] += dot(dc, fc);
                         }
                     }
-                    for v in fc {
-                        let b = v.to_f64();
-                        acc[2 * WINDOW] += b * b;
-                    }
+                    acc[2 * WINDOW] += dot(fc, fc);
                 }
                 partial.push(r.start, acc);
             });

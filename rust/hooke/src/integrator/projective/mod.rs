@@ -197,6 +197,8 @@ pub struct Projective<T> {
     dc: Vec3s<T>,
     /// Gather output, then residuals (direct).
     g: Vec3s<T>,
+    /// Spring lists: each spring's term at the current iterate (springs x 3).
+    spring_t: Vec3s<T>,
     /// Iterates `x_{k−1}, x_k, x_{k+1}`, rotated.
     iter: [Vec3s<T>; 3],
     /// Accelerations at the input state (BDF2 restarts only).
@@ -220,6 +222,7 @@ impl<T: Real> Projective<T> {
             xhat: Vec3s::default(),
             dc: Vec3s::default(),
             g: Vec3s::default(),
+            spring_t: Vec3s::default(),
             iter: Default::default(),
             a0: Vec3s::default(),
             awake: Vec::new(),
@@ -321,9 +324,32 @@ impl<T: Real> Projective<T> {
     }
 }
 
+/// Spring lists: each active spring's term at `x` into `out` (see [`Operator::spring_pass`]).
+fn spring_pass<T: Real>(
+    op: &Operator<T>,
+    backend: &mut dyn Backend<T>,
+    active: &ActiveSet,
+    x: &Vec3s<T>,
+    xhat: &Vec3s<T>,
+    out: &mut Vec3s<T>,
+) {
+    if op.list_springs() == 0 {
+        return;
+    }
+    fit(&mut [out], op.list_springs());
+    let to = Out::new(out);
+    backend.pass(active.springs(), &|blk: &mut Block| {
+        let r = blk.range();
+        let [t] = blk.split([&to]);
+        let n = op.spring_pass(r, x, xhat, t);
+        blk.add_work(n, 0);
+    });
+}
+
 /// The global residual `r = M (y − x) + β C x̂ + Σ_j [(w − β²kL/|e|) e + dashpot correction]`
 /// at the nodes of `block` into `out` (the right-hand side minus `A x`);
 /// returns the spring terms evaluated.
+#[allow(clippy::too_many_arguments)]
 fn residual<T: Real>(
     op: &Operator<T>,
     block: std::ops::Range<usize>,
@@ -331,10 +357,11 @@ fn residual<T: Real>(
     xhat: &Vec3s<T>,
     y: &Vec3s<T>,
     dc: Option<&Vec3s<T>>,
+    springs: Option<&Vec3s<T>>,
     out: [&mut [T]; 3],
 ) -> u64 {
     let [ox, oy, oz] = out;
-    let terms = op.gather_projected(block.clone(), x, xhat, [&mut *ox, &mut *oy, &mut *oz]);
+    let terms = op.gather_projected(block.clone(), x, xhat, springs, [&mut *ox, &mut *oy, &mut *oz]);
     let m = &op.mass[block.clone()];
     for (c, oc) in [ox, oy, oz].into_iter().enumerate() {
         let (xc, yc) = (&super::comp(x, c)[block.clone()], &super::comp(y, c)[block.clone()]);
@@ -476,12 +503,14 @@ impl<T: Real> Integrator<T> for Projective<T> {
                 Solver::Direct(_) | Solver::Multigrid(_) => {
                     // r(x_k), then Δ ≈ A⁻¹ r (per body, or a V-cycle), x_{k+1} = x_k + Δ.
                     active.zero_fixed(&mut self.g);
+                    spring_pass(op, backend, active, &self.iter[1], &self.xhat, &mut self.spring_t);
                     {
                         let (x, xh, y, ro) = (&self.iter[1], &self.xhat, &self.y, Out::new(&mut self.g));
+                        let st = (op.list_springs() > 0).then_some(&self.spring_t);
                         backend.pass(active.nodes(), &|blk: &mut Block| {
                             let r = blk.range();
                             let [rr] = blk.split([&ro]);
-                            let terms = residual(op, r, x, xh, y, dc, rr);
+                            let terms = residual(op, r, x, xh, y, dc, st, rr);
                             blk.add_work(terms, 0);
                         });
                     }
@@ -530,6 +559,8 @@ impl<T: Real> Integrator<T> for Projective<T> {
                     // ω = 1 is a plain sweep (and x_{k−1} may not exist yet).
                     let plain = omega == 1.0;
                     let w = T::from_f64(omega);
+                    spring_pass(op, backend, active, &self.iter[1], &self.xhat, &mut self.spring_t);
+                    let st = (op.list_springs() > 0).then_some(&self.spring_t);
                     let [xp, x, next] = &mut self.iter;
                     let (x, xp, xh, y, xo) = (&*x, &*xp, &self.xhat, &self.y, Out::new(next));
                     let norm = &self.norm;
@@ -537,7 +568,7 @@ impl<T: Real> Integrator<T> for Projective<T> {
                         let r = blk.range();
                         let [o] = blk.split([&xo]);
                         let [ox, oy, oz] = o;
-                        let terms = residual(op, r.clone(), x, xh, y, dc, [&mut *ox, &mut *oy, &mut *oz]);
+                        let terms = residual(op, r.clone(), x, xh, y, dc, st, [&mut *ox, &mut *oy, &mut *oz]);
                         let mut sum = 0.0f64;
                         for (c, oc) in [ox, oy, oz].into_iter().enumerate() {
                             let (xc, pc) = (&super::comp(x, c)[r.clone()], &super::comp(xp, c)[r.clone()]);

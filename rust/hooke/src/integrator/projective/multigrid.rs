@@ -26,7 +26,7 @@ use crate::backend::{Backend, Block, Out};
 use crate::{ActiveSet, Model, Real, Vec3s};
 
 /// Levels stop coarsening at this many nodes, which are factored.
-pub const COARSEST_NODES: usize = 2500;
+pub const COARSEST_NODES: usize = 700;
 
 /// Damped Jacobi weight of the smoother (`2/3` damps the upper half of a
 /// 2-D Laplacian's spectrum by at least 1/3 a sweep).

@@ -62,6 +62,12 @@ pub(crate) enum Layout<T> {
 }
 
 /// The constant operator of a projective step.
+///
+/// Spring lists evaluate each spring once per iteration into a per-spring
+/// buffer ([`Operator::spring_pass`], the `pairs` layout of the force
+/// evaluation), which the node gathers then sum with the incidence signs:
+/// half the square roots and divisions of evaluating from both ends, and
+/// the same bits on any split (each node sums its springs in a fixed order).
 pub(crate) struct Operator<T> {
     /// Model version and `β` (as f64 bits) this operator was built for.
     pub key: (u64, u64),
@@ -131,7 +137,20 @@ impl<T: Real> Operator<T> {
     /// (constant), and this lagged correction removes its transverse part,
     /// so the iterations converge to the model's axial dashpot. The
     /// isotropic form alone would damp rigid rotation of the cloth's swing.
-    pub fn gather_projected(&self, block: Range<usize>, x: &Vec3s<T>, xhat: &Vec3s<T>, out: [&mut [T]; 3]) -> u64 {
+    ///
+    /// Spring lists pass `springs`, the terms [`Operator::spring_pass`]
+    /// evaluated at `x`: this then only sums them.
+    pub fn gather_projected(
+        &self,
+        block: Range<usize>,
+        x: &Vec3s<T>,
+        xhat: &Vec3s<T>,
+        springs: Option<&Vec3s<T>>,
+        out: [&mut [T]; 3],
+    ) -> u64 {
+        if let (Layout::List { list, .. }, Some(t)) = (&self.layout, springs) {
+            return sum_incident(list, block, t, out);
+        }
         if self.damped {
             self.gather(block, x, out, Edge::ProjectedDamped(xhat))
         } else {
@@ -143,6 +162,45 @@ impl<T: Real> Operator<T> {
     /// residuals of the linear system and the Jacobi spectral radius.
     pub fn gather_linear(&self, block: Range<usize>, x: &Vec3s<T>, out: [&mut [T]; 3]) -> u64 {
         self.gather(block, x, out, Edge::Linear)
+    }
+
+    /// Springs of a spring list (0 for a grid, which needs no per-spring pass).
+    pub fn list_springs(&self) -> usize {
+        match &self.layout {
+            Layout::List { list, .. } => list.len(),
+            Layout::Grid { .. } => 0,
+        }
+    }
+
+    /// Spring lists: the term of each spring of `springs` at `x`, from end
+    /// `a` (end `b` gets its negation), into `out` (indexed from
+    /// `springs.start`). Returns the springs evaluated.
+    pub fn spring_pass(&self, springs: Range<usize>, x: &Vec3s<T>, xhat: &Vec3s<T>, out: [&mut [T]; 3]) -> u64 {
+        let Layout::List { list, weights } = &self.layout else { return 0 };
+        let [tx, ty, tz] = out;
+        for (k, s) in springs.clone().enumerate() {
+            let (a, b) = (list.a[s] as usize, list.b[s] as usize);
+            let wt = weights[s];
+            let d = [x.x[b] - x.x[a], x.y[b] - x.y[a], x.z[b] - x.z[a]];
+            let l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            let pos = l2 > T::ZERO;
+            let sc = if pos { wt.w - wt.kl / l2.sqrt() } else { wt.w };
+            let mut o = [sc * d[0], sc * d[1], sc * d[2]];
+            if self.damped {
+                let inv2 = if pos { T::ONE / l2 } else { T::ZERO };
+                let dl = [
+                    (x.x[a] - xhat.x[a]) - (x.x[b] - xhat.x[b]),
+                    (x.y[a] - xhat.y[a]) - (x.y[b] - xhat.y[b]),
+                    (x.z[a] - xhat.z[a]) - (x.z[b] - xhat.z[b]),
+                ];
+                let along = (d[0] * dl[0] + d[1] * dl[1] + d[2] * dl[2]) * inv2;
+                for c in 0..3 {
+                    o[c] += wt.c * (dl[c] - along * d[c]);
+                }
+            }
+            (tx[k], ty[k], tz[k]) = (o[0], o[1], o[2]);
+        }
+        springs.len() as u64
     }
 
     /// `out_i = Σ_j w_ij (x_j − x_i)`: the off-diagonal part of `A x` minus
@@ -280,6 +338,25 @@ impl<T: Real> Operator<T> {
         });
         e
     }
+}
+
+/// `out_i = Σ_s sign_s t_s` over the springs of each node of `block` (no
+/// spring is evaluated here: the terms count where they were made).
+fn sum_incident<T: Real>(list: &SpringList<T>, block: Range<usize>, t: &Vec3s<T>, out: [&mut [T]; 3]) -> u64 {
+    let [ox, oy, oz] = out;
+    for (k, i) in block.clone().enumerate() {
+        let (lo, hi) = (list.offsets[i] as usize, list.offsets[i + 1] as usize);
+        let mut acc = [T::ZERO; 3];
+        for e in lo..hi {
+            let s = (list.incidence[e] & !crate::model::INCIDENCE_B) as usize;
+            let sign = list.incidence_sign[e];
+            acc[0] += sign * t.x[s];
+            acc[1] += sign * t.y[s];
+            acc[2] += sign * t.z[s];
+        }
+        (ox[k], oy[k], oz[k]) = (acc[0], acc[1], acc[2]);
+    }
+    0
 }
 
 #[derive(Clone, Copy)]
