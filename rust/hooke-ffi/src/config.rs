@@ -1,7 +1,7 @@
 //! What the apps choose (`SceneConfig`), and turning it into a core scene.
 
 use hooke::hooke_mesh::{Resolution, Shape};
-use hooke::{ClothSpec, DropSpec, IntegratorKind, Scene, TetMaterial, TetSpec};
+use hooke::{ClothSpec, DropSpec, IntegratorKind, Model, ProjectiveSettings, Scene, TetMaterial, TetSpec};
 
 use crate::backend::Backend;
 use crate::error::{HookeError, Result};
@@ -22,6 +22,21 @@ pub enum ModelKind {
 }
 
 impl ModelKind {
+    /// Every model, in the apps' order.
+    pub const ALL: [ModelKind; 5] =
+        [ModelKind::Cloth, ModelKind::Box, ModelKind::Sphere, ModelKind::Torus, ModelKind::Drop];
+
+    /// The name the `hooke` command and the method table use.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelKind::Cloth => "cloth",
+            ModelKind::Box => "box",
+            ModelKind::Sphere => "sphere",
+            ModelKind::Torus => "torus",
+            ModelKind::Drop => "drop",
+        }
+    }
+
     /// The resolution an empty `SceneConfig.resolution` stands for.
     pub fn default_resolution(self) -> &'static str {
         match self {
@@ -32,7 +47,8 @@ impl ModelKind {
     }
 }
 
-/// The time integrators (mirrors `hooke::IntegratorKind`).
+/// The time integrators (mirrors `hooke::IntegratorKind`; projective's
+/// settings are `SceneConfig`'s `scheme`, `global_solve`, `iterations` and `anderson`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, uniffi::Enum)]
 pub enum Integrator {
     /// Semi-implicit (symplectic) Euler: first order, one force evaluation.
@@ -45,19 +61,111 @@ pub enum Integrator {
     Verlet,
     /// Linearised implicit Euler: first order, stable at large steps.
     Implicit,
+    /// Projective dynamics: local/global iterations on a constant matrix, stable
+    /// at any step; its auto step is one 60 Hz display frame.
+    Projective,
 }
 
-impl From<Integrator> for IntegratorKind {
-    fn from(i: Integrator) -> Self {
-        match i {
+impl Integrator {
+    /// Every integrator, in the apps' order.
+    pub const ALL: [Integrator; 6] = [
+        Integrator::Euler,
+        Integrator::Midpoint,
+        Integrator::Rk4,
+        Integrator::Verlet,
+        Integrator::Implicit,
+        Integrator::Projective,
+    ];
+
+    /// The name the `hooke` command and the method table use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::Euler => "euler",
+            Integrator::Midpoint => "midpoint",
+            Integrator::Rk4 => "rk4",
+            Integrator::Verlet => "verlet",
+            Integrator::Implicit => "implicit",
+            Integrator::Projective => "projective",
+        }
+    }
+
+    /// The core's integrator, with `settings` for projective.
+    pub fn kind(self, settings: ProjectiveSettings) -> IntegratorKind {
+        match self {
             Integrator::Euler => IntegratorKind::Euler,
             Integrator::Midpoint => IntegratorKind::Midpoint,
             Integrator::Rk4 => IntegratorKind::Rk4,
             Integrator::Verlet => IntegratorKind::Verlet,
             Integrator::Implicit => IntegratorKind::Implicit,
+            Integrator::Projective => IntegratorKind::Projective(settings),
         }
     }
 }
+
+/// Projective dynamics' time discretisation (mirrors `hooke::Scheme`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, uniffi::Enum)]
+pub enum Scheme {
+    /// First order; damps fast modes strongly.
+    BackwardEuler,
+    /// Second-order backward differentiation: far less numerical damping.
+    Bdf2,
+    /// Implicit midpoint: second order, symplectic, no numerical damping.
+    Midpoint,
+}
+
+impl From<Scheme> for hooke::Scheme {
+    fn from(s: Scheme) -> Self {
+        match s {
+            Scheme::BackwardEuler => hooke::Scheme::BackwardEuler,
+            Scheme::Bdf2 => hooke::Scheme::Bdf2,
+            Scheme::Midpoint => hooke::Scheme::Midpoint,
+        }
+    }
+}
+
+impl From<hooke::Scheme> for Scheme {
+    fn from(s: hooke::Scheme) -> Self {
+        match s {
+            hooke::Scheme::BackwardEuler => Scheme::BackwardEuler,
+            hooke::Scheme::Bdf2 => Scheme::Bdf2,
+            hooke::Scheme::Midpoint => Scheme::Midpoint,
+        }
+    }
+}
+
+/// How projective dynamics solves its global system (mirrors `hooke::GlobalSolve`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, uniffi::Enum)]
+pub enum GlobalSolve {
+    /// A sparse Cholesky factor per body, made once per scene and step.
+    Direct,
+    /// Jacobi sweeps with Chebyshev acceleration: no factor.
+    Chebyshev,
+    /// A geometric multigrid V-cycle: regular grids only (the cloth).
+    Multigrid,
+}
+
+impl From<GlobalSolve> for hooke::GlobalSolve {
+    fn from(s: GlobalSolve) -> Self {
+        match s {
+            GlobalSolve::Direct => hooke::GlobalSolve::Direct,
+            GlobalSolve::Chebyshev => hooke::GlobalSolve::Chebyshev,
+            GlobalSolve::Multigrid => hooke::GlobalSolve::Multigrid,
+        }
+    }
+}
+
+impl From<hooke::GlobalSolve> for GlobalSolve {
+    fn from(s: hooke::GlobalSolve) -> Self {
+        match s {
+            hooke::GlobalSolve::Direct => GlobalSolve::Direct,
+            hooke::GlobalSolve::Chebyshev => GlobalSolve::Chebyshev,
+            hooke::GlobalSolve::Multigrid => GlobalSolve::Multigrid,
+        }
+    }
+}
+
+/// The most local/global iterations a projective step may take (as `hooke bench` allows).
+pub const MAX_ITERATIONS: u32 = 100_000;
 
 /// A 3-vector (gravity, m/s²).
 #[derive(Clone, Copy, Debug, PartialEq, uniffi::Record)]
@@ -104,6 +212,21 @@ pub struct SceneConfig {
     /// Simulated time one `step(1)` advances, s (0 < frame_time <= 1); default 1/60.
     #[uniffi(default)]
     pub frame_time: Option<f64>,
+    /// Projective dynamics' scheme; default (null) BDF2. Kept, and checked,
+    /// under any integrator, for a later swap to projective.
+    #[uniffi(default)]
+    pub scheme: Option<Scheme>,
+    /// Projective dynamics' global solve; default (null) direct. Multigrid
+    /// needs the cloth's regular grid.
+    #[uniffi(default)]
+    pub global_solve: Option<GlobalSolve>,
+    /// Projective dynamics' local/global iterations per step, 1 to 100000; default (null) 10.
+    #[uniffi(default)]
+    pub iterations: Option<u32>,
+    /// Anderson acceleration of projective dynamics' iterations (direct and
+    /// multigrid solves); default (null) on.
+    #[uniffi(default)]
+    pub anderson: Option<bool>,
     /// Whether `StepReport.energy` is computed (one pass over the springs
     /// per call: about 50 µs on a 50x50 cloth, milliseconds on the largest
     /// scenes). Default true; when false the report's energy is NaN.
@@ -134,6 +257,10 @@ impl SceneConfig {
             gravity: None,
             dt: None,
             frame_time: None,
+            scheme: None,
+            global_solve: None,
+            iterations: None,
+            anderson: None,
             report_energy: true,
         }
     }
@@ -142,6 +269,39 @@ impl SceneConfig {
     pub fn resolution_or_default(&self) -> &str {
         let r = self.resolution.trim();
         if r.is_empty() { self.model.default_resolution() } else { r }
+    }
+
+    /// The projective settings the config names (the core's defaults where null).
+    ///
+    /// # Errors
+    /// `InvalidConfig` naming `iterations` outside 1..=[`MAX_ITERATIONS`].
+    pub fn projective_settings(&self) -> Result<ProjectiveSettings> {
+        let mut p = ProjectiveSettings::DEFAULT;
+        if let Some(s) = self.scheme {
+            p.scheme = s.into();
+        }
+        if let Some(s) = self.global_solve {
+            p.solve = s.into();
+        }
+        if let Some(n) = self.iterations {
+            if !(1..=MAX_ITERATIONS).contains(&n) {
+                return Err(HookeError::invalid(format!("iterations = {n}: must be between 1 and {MAX_ITERATIONS}")));
+            }
+            p.iterations = n;
+        }
+        if let Some(a) = self.anderson {
+            p.anderson = a;
+        }
+        Ok(p)
+    }
+
+    /// The core integrator the config names, its projective settings checked
+    /// (whatever the integrator: they are kept for a later swap).
+    ///
+    /// # Errors
+    /// As [`SceneConfig::projective_settings`].
+    pub fn integrator_kind(&self) -> Result<IntegratorKind> {
+        Ok(self.integrator.kind(self.projective_settings()?))
     }
 
     /// The frame time, s.
@@ -155,6 +315,65 @@ impl SceneConfig {
         } else {
             Err(HookeError::invalid(format!("frame_time = {t}: must be a number of seconds in (0, 1]")))
         }
+    }
+}
+
+/// Refuses projective settings that cannot run on `model` (multigrid needs a
+/// regular grid), whatever the integrator, so that a later swap cannot fail on them.
+///
+/// # Errors
+/// `InvalidConfig` naming `global_solve`.
+pub(crate) fn check_solve(settings: ProjectiveSettings, model: &Model<f32>, kind: ModelKind) -> Result<()> {
+    if settings.solve.supports(model) {
+        Ok(())
+    } else {
+        Err(HookeError::invalid(format!(
+            "global_solve = {}: needs a regular grid (the cloth); {kind:?} is a tetrahedral mesh \
+             (use direct or chebyshev)",
+            settings.solve.name()
+        )))
+    }
+}
+
+/// A model's size as its resolution string names it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Size {
+    /// Cloth nodes across and down.
+    Cloth(usize, usize),
+    /// A built-in tetrahedral body.
+    Body(Shape, Resolution),
+    /// A drop scene's target node count.
+    Drop(usize),
+}
+
+impl Size {
+    /// Parses `resolution` for `model` (not yet checked against the limits a build applies).
+    ///
+    /// # Errors
+    /// `InvalidConfig` naming the resolution when it is not of the model's form.
+    pub(crate) fn parse(model: ModelKind, resolution: &str) -> Result<Self> {
+        let bad = |why: &str| HookeError::invalid(format!("resolution {resolution:?} for {model:?}: {why}"));
+        Ok(match model {
+            ModelKind::Cloth => {
+                let (w, h) = ClothSpec::parse_size(resolution).map_err(|_| bad("expected WxH, e.g. 50x50"))?;
+                Size::Cloth(w, h)
+            }
+            ModelKind::Box | ModelKind::Sphere | ModelKind::Torus => {
+                let shape = match model {
+                    ModelKind::Box => Shape::Box,
+                    ModelKind::Sphere => Shape::Sphere,
+                    _ => Shape::Torus,
+                };
+                let res = match resolution.to_ascii_lowercase().as_str() {
+                    "small" => Resolution::Small,
+                    "medium" => Resolution::Medium,
+                    "large" => Resolution::Large,
+                    _ => return Err(bad("expected small, medium or large")),
+                };
+                Size::Body(shape, res)
+            }
+            ModelKind::Drop => Size::Drop(resolution.parse().map_err(|_| bad("expected a node count, e.g. 3858"))?),
+        })
     }
 }
 
@@ -176,35 +395,14 @@ impl Geometry {
     /// # Errors
     /// `InvalidConfig` for an unknown or out-of-range resolution.
     pub(crate) fn new(config: &SceneConfig) -> Result<Self> {
-        let size = config.resolution_or_default();
-        let bad = |why: &str| HookeError::invalid(format!("resolution {size:?} for {:?}: {why}", config.model));
         let tet = |spec: TetSpec| {
             let defaults = TetSpec { bodies: Vec::new(), ..spec.clone() };
             Geometry::Tet { spec, defaults }
         };
-        Ok(match config.model {
-            ModelKind::Cloth => {
-                let (w, h) = ClothSpec::parse_size(size).map_err(|_| bad("expected WxH, e.g. 50x50"))?;
-                Geometry::Cloth(ClothSpec::new(w, h))
-            }
-            ModelKind::Box | ModelKind::Sphere | ModelKind::Torus => {
-                let shape = match config.model {
-                    ModelKind::Box => Shape::Box,
-                    ModelKind::Sphere => Shape::Sphere,
-                    _ => Shape::Torus,
-                };
-                let res = match size.to_ascii_lowercase().as_str() {
-                    "small" => Resolution::Small,
-                    "medium" => Resolution::Medium,
-                    "large" => Resolution::Large,
-                    _ => return Err(bad("expected small, medium or large")),
-                };
-                tet(TetSpec::shape(shape, res))
-            }
-            ModelKind::Drop => {
-                let n: usize = size.parse().map_err(|_| bad("expected a node count, e.g. 3858"))?;
-                tet(DropSpec { target_nodes: n }.to_tet()?)
-            }
+        Ok(match Size::parse(config.model, config.resolution_or_default())? {
+            Size::Cloth(w, h) => Geometry::Cloth(ClothSpec::new(w, h)),
+            Size::Body(shape, res) => tet(TetSpec::shape(shape, res)),
+            Size::Drop(n) => tet(DropSpec { target_nodes: n }.to_tet()?),
         })
     }
 

@@ -7,7 +7,7 @@ use hooke::{BackendError, SceneError, SimError};
 
 /// Why a call failed. UniFFI names it `HookeException` in Kotlin (with
 /// subclasses `HookeException.InvalidConfig`, ...) and `HookeError` in Swift.
-#[derive(Debug, PartialEq, thiserror::Error, uniffi::Error)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error, uniffi::Error)]
 pub enum HookeError {
     /// A config or argument was refused: an unknown resolution, a zero,
     /// negative, NaN or too large size or parameter, a bad time step.

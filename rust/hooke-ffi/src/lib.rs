@@ -31,7 +31,10 @@ mod renderer;
 mod simulation;
 
 pub use backend::{Backend, MAX_THREADS, available_backends};
-pub use config::{DEFAULT_FRAME_TIME, Integrator, MAX_STEPS_PER_FRAME, ModelKind, SceneConfig, Vector3};
+pub use config::{
+    DEFAULT_FRAME_TIME, GlobalSolve, Integrator, MAX_ITERATIONS, MAX_STEPS_PER_FRAME, ModelKind, SceneConfig, Scheme,
+    Vector3,
+};
 pub use error::{HookeError, Result};
 pub use logging::{LogLevel, init_logging};
 pub use renderer::{CameraPose, Renderer};

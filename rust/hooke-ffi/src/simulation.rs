@@ -3,11 +3,13 @@
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
 
-use hooke::TimeStep;
-use hooke_gpu::{ErrorSlot, Gpu, GpuSimulation, SimOptions};
+use hooke::{IntegratorKind, TimeStep};
+use hooke_gpu::{ErrorSlot, Gpu, GpuError, GpuSimulation, SimOptions};
 
 use crate::backend::{Backend, Engine, make_engine};
-use crate::config::{Geometry, Integrator, MAX_STEPS_PER_FRAME, SceneConfig, Vector3};
+use crate::config::{
+    Geometry, GlobalSolve, Integrator, MAX_STEPS_PER_FRAME, SceneConfig, Scheme, Vector3, check_solve,
+};
 use crate::error::{HookeError, Result, guarded, guarded_or};
 use crate::gpu::gpu_error;
 
@@ -57,6 +59,21 @@ pub struct StepReport {
     /// Bodies in the scene.
     #[uniffi(default = 0)]
     pub bodies: u32,
+    /// Simulated seconds per wall-clock second of this call's stepping
+    /// (steps × dt over the wall time of the steps): 1 or more keeps up with
+    /// real time. 0 for a call that took no step.
+    #[uniffi(default = 0.0)]
+    pub realtime_factor: f64,
+    /// Outer solver iterations of the call's last step (projective:
+    /// local/global iterations). 0 for integrators that report none (the
+    /// explicit ones, implicit Euler) and on `gpu`, which does not count.
+    #[uniffi(default = 0)]
+    pub iterations: u32,
+    /// Inner linear-solver iterations of the call's last step (projective's
+    /// Chebyshev sweeps or multigrid V-cycles; 0 for a direct solve). 0 where
+    /// `iterations` is.
+    #[uniffi(default = 0)]
+    pub linear_iterations: u32,
 }
 
 /// A running simulation, safe to call from any thread (calls take turns on
@@ -147,6 +164,25 @@ impl Simulation {
     /// integrator is unchanged then.
     pub fn set_integrator(&self, integrator: Integrator) -> Result<()> {
         guarded("set_integrator", || self.lock()?.set_integrator(integrator))
+    }
+
+    /// Sets projective dynamics' settings (`SceneConfig.scheme`, `global_solve`,
+    /// `iterations`, `anderson`; null/nil: the default). Under `Projective` the
+    /// integrator is swapped at once, keeping the state; under another
+    /// integrator they wait for a swap to `Projective`.
+    ///
+    /// # Errors
+    /// `InvalidConfig` naming the field (iterations outside 1..=100000,
+    /// multigrid on a tetrahedral scene) or, on `gpu`, the pair the device
+    /// cannot run; the settings are unchanged then.
+    pub fn set_projective(
+        &self,
+        scheme: Option<Scheme>,
+        global_solve: Option<GlobalSolve>,
+        iterations: Option<u32>,
+        anderson: Option<bool>,
+    ) -> Result<()> {
+        guarded("set_projective", || self.lock()?.set_projective(scheme, global_solve, iterations, anderson))
     }
 
     /// Switches backend, keeping the state.
@@ -348,28 +384,53 @@ struct DeviceSim {
 }
 
 /// A device simulation of `sim`'s scene, integrator and step, from its state.
+/// Every integrator is handed to the device, which says what it cannot run.
 ///
 /// # Errors
-/// `InvalidConfig` for implicit Euler (no device program); device errors.
+/// `InvalidConfig` naming the pair for an integrator (or projective solve)
+/// with no device program; device errors.
 fn device_sim(gpu: &Gpu, sim: &hooke::Simulation<f32>) -> Result<DeviceSim> {
     let options = SimOptions { dt: Some(sim.dt()), ..SimOptions::default() };
-    let mut device = GpuSimulation::new(gpu, sim.scene(), sim.integrator(), options).map_err(gpu_error)?;
+    let unsupported = |e: GpuError| match e {
+        GpuError::Unsupported { integrator: IntegratorKind::Projective(p), backend } => HookeError::invalid(format!(
+            "the projective integrator with the {} global solve ({} scheme) does not run on the {backend} backend \
+             (use a CPU backend, or a global solve the device has)",
+            p.solve.name(),
+            p.scheme.name()
+        )),
+        GpuError::Unsupported { integrator, backend } => {
+            HookeError::invalid(format!("the {} integrator does not run on the {backend} backend", integrator.name()))
+        }
+        e => gpu_error(e),
+    };
+    let mut device = GpuSimulation::new(gpu, sim.scene(), sim.integrator(), options).map_err(unsupported)?;
     device.set_state(sim.state()).map_err(gpu_error)?;
     Ok(DeviceSim { sim: device, stale: false, calls_since_check: 0 })
 }
 
-/// Refuses an integrator that cannot run on a backend (implicit Euler has no device program on `gpu`).
+/// Refuses an integrator that cannot run on a backend, before anything is
+/// built: implicit Euler has no device program on `gpu`, and `gpu-hybrid`'s
+/// device work is a force evaluation, which projective dynamics never makes.
+/// (Projective on `gpu` is the device's to accept or refuse: `device_sim`.)
 ///
 /// # Errors
 /// `InvalidConfig` naming the pair.
 fn check_pair(integrator: Integrator, backend: Backend) -> Result<()> {
-    if integrator == Integrator::Implicit && backend == Backend::Gpu {
-        return Err(HookeError::invalid(
+    match (integrator, backend) {
+        (Integrator::Implicit, Backend::Gpu) => Err(HookeError::invalid(
             "the implicit integrator does not run on the gpu backend (use gpu-hybrid or a CPU backend, \
              or another integrator)",
-        ));
+        )),
+        (Integrator::Projective, Backend::GpuHybrid) => Err(HookeError::invalid(
+            "the projective integrator does not run on the gpu-hybrid backend (its device work is a force \
+             evaluation, which projective dynamics does not make; use a CPU backend)",
+        )),
+        _ => Ok(()),
     }
-    Ok(())
+}
+
+fn saturate(n: u64) -> u32 {
+    u32::try_from(n).unwrap_or(u32::MAX)
 }
 
 fn time_step(dt: Option<f64>) -> TimeStep {
@@ -382,15 +443,17 @@ impl Inner {
         // The backend first: refusing a GPU backend should not cost a scene build.
         let engine = make_engine(config.backend, config.threads)?;
         check_pair(config.integrator, config.backend)?;
+        let kind = config.integrator_kind()?;
         let mut geometry = Geometry::new(&config)?;
         let scene = geometry.build(&config)?;
+        check_solve(config.projective_settings()?, &scene.model, config.model)?;
         config.resolution = config.resolution_or_default().to_string();
         let (backend, hybrid_errors, gpu) = match engine {
             Engine::Core { backend, errors } => (backend, errors, None),
             // The core simulation only holds the state there; its backend never steps.
             Engine::Device(gpu) => (Box::new(hooke::Cpu::serial()) as Box<dyn hooke::Backend<f32>>, None, Some(gpu)),
         };
-        let sim = hooke::Simulation::with_time_step(scene, config.integrator.into(), backend, time_step(config.dt))?;
+        let sim = hooke::Simulation::with_time_step(scene, kind, backend, time_step(config.dt))?;
         let base_stiffness = config.stiffness.unwrap_or_else(|| geometry.default_stiffness());
         let mut inner =
             Self { config, geometry, base_stiffness, frame_time, target_time: 0.0, sim, device: None, hybrid_errors };
@@ -404,7 +467,7 @@ impl Inner {
             inner.config.resolution,
             inner.sim.state().node_count(),
             inner.sim.model().spring_count(),
-            inner.sim.integrator().name(),
+            inner.sim.integrator().label(),
             inner.config.backend.name(),
             inner.sim.dt()
         );
@@ -445,7 +508,7 @@ impl Inner {
         }
         let steps = steps as u64;
         self.target_time = target;
-        let (wall, force, integrate, work) = match &mut self.device {
+        let (wall, force, integrate, work, stats) = match &mut self.device {
             Some(d) => {
                 let start = Instant::now();
                 if steps > 0 {
@@ -461,7 +524,7 @@ impl Inner {
                     self.pull()?;
                     self.sim.check()?;
                 }
-                (wall, None, None, hooke::Work::default())
+                (wall, None, None, hooke::Work::default(), None)
             }
             None => {
                 self.sim.take_times();
@@ -477,7 +540,8 @@ impl Inner {
                     log::warn!("{e}");
                     return Err(e.into());
                 }
-                (wall, Some(times.force), Some(times.integrate), times.work)
+                let stats = if steps > 0 { self.sim.solver_stats() } else { None };
+                (wall, Some(times.force), Some(times.integrate), times.work, stats)
             }
         };
         let work = work.per_step(steps);
@@ -499,6 +563,9 @@ impl Inner {
             // `gpu` steps every body (no sleeping on the device).
             sleeping_bodies: if self.device.is_some() { 0 } else { self.sim.sleeping_bodies() as u32 },
             bodies: self.sim.model().bodies.len() as u32,
+            realtime_factor: if steps > 0 && seconds > 0.0 { steps as f64 * dt / seconds } else { 0.0 },
+            iterations: stats.map_or(0, |s| saturate(s.iterations)),
+            linear_iterations: stats.map_or(0, |s| saturate(s.linear_iterations)),
         })
     }
 
@@ -548,14 +615,41 @@ impl Inner {
 
     fn set_integrator(&mut self, integrator: Integrator) -> Result<()> {
         check_pair(integrator, self.config.backend)?;
+        // The config's settings were checked when they were set.
+        self.swap_integrator(integrator.kind(self.config.projective_settings()?))?;
+        self.config.integrator = integrator;
+        Ok(())
+    }
+
+    fn set_projective(
+        &mut self,
+        scheme: Option<Scheme>,
+        global_solve: Option<GlobalSolve>,
+        iterations: Option<u32>,
+        anderson: Option<bool>,
+    ) -> Result<()> {
+        let config = SceneConfig { scheme, global_solve, iterations, anderson, ..self.config.clone() };
+        let settings = config.projective_settings()?;
+        check_solve(settings, self.sim.model(), config.model)?;
+        if config.integrator == Integrator::Projective {
+            self.swap_integrator(IntegratorKind::Projective(settings))?;
+        }
+        self.config = config;
+        Ok(())
+    }
+
+    /// Swaps the integrator, keeping the state; on failure the old one stays.
+    ///
+    /// # Errors
+    /// `InvalidConfig` when the new auto step is too small or the device refuses the integrator.
+    fn swap_integrator(&mut self, kind: IntegratorKind) -> Result<()> {
         self.pull()?;
         let old = self.sim.integrator();
-        self.sim.set_integrator(integrator.into());
+        self.sim.set_integrator(kind);
         if let Err(e) = self.check_dt().and_then(|()| self.rebuild_device()) {
             self.sim.set_integrator(old);
             return Err(e);
         }
-        self.config.integrator = integrator;
         Ok(())
     }
 

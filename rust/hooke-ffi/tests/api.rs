@@ -2,7 +2,10 @@
 
 use std::sync::Arc;
 
-use hooke_ffi::{Backend, HookeError, Integrator, ModelKind, SceneConfig, Simulation, Vector3, available_backends};
+use hooke_ffi::{
+    Backend, GlobalSolve, HookeError, Integrator, ModelKind, SceneConfig, Scheme, Simulation, Vector3,
+    available_backends,
+};
 
 fn config(model: ModelKind, resolution: &str) -> SceneConfig {
     SceneConfig::new(model, resolution, Integrator::Euler, Backend::Serial)
@@ -74,7 +77,16 @@ fn swaps_keep_the_state() {
         sim.step(1).unwrap();
         before = sim.positions_bytes();
     }
-    for i in [Integrator::Midpoint, Integrator::Rk4, Integrator::Verlet, Integrator::Implicit, Integrator::Euler] {
+    // Projective does not run on gpu-hybrid, the last one listed where a GPU is.
+    sim.set_backend(Backend::Serial).unwrap();
+    for i in [
+        Integrator::Midpoint,
+        Integrator::Rk4,
+        Integrator::Verlet,
+        Integrator::Implicit,
+        Integrator::Projective,
+        Integrator::Euler,
+    ] {
         sim.set_integrator(i).unwrap();
         assert!(sim.positions_bytes() == before, "{i:?} moved the nodes");
         sim.step(1).unwrap();
@@ -161,6 +173,13 @@ fn hostile_configs_are_typed_errors() {
         SceneConfig { frame_time: Some(-1.0 / 60.0), ..cloth() },
         SceneConfig { backend: Backend::Threads, threads: Some(0), ..cloth() },
         SceneConfig { backend: Backend::PaperMutex, threads: Some(100_000), ..cloth() },
+        SceneConfig { iterations: Some(0), ..cloth() },
+        SceneConfig { integrator: Integrator::Projective, iterations: Some(100_001), ..cloth() },
+        SceneConfig {
+            integrator: Integrator::Projective,
+            global_solve: Some(GlobalSolve::Multigrid),
+            ..config(ModelKind::Box, "small")
+        },
     ];
     for c in bad {
         match Simulation::new(c.clone()) {
@@ -221,4 +240,125 @@ fn two_threads_share_one_simulation() {
     }
     let r = sim.step(0).unwrap();
     assert!((r.sim_time - 40.0 / 60.0).abs() < 1e-3, "{}", r.sim_time);
+}
+
+fn projective(model: ModelKind, resolution: &str) -> SceneConfig {
+    SceneConfig::new(model, resolution, Integrator::Projective, Backend::Serial)
+}
+
+fn invalid_reason<T>(r: Result<T, HookeError>) -> String {
+    match r {
+        Err(HookeError::InvalidConfig { reason }) => reason,
+        Err(other) => panic!("expected InvalidConfig, got {other:?}"),
+        Ok(_) => panic!("expected InvalidConfig, got Ok"),
+    }
+}
+
+#[test]
+fn projective_steps_a_display_frame_and_reports_its_iterations() {
+    let sim = Simulation::new(projective(ModelKind::Cloth, "20x20")).unwrap();
+    // Auto dt: one 60 Hz frame (stored in f32).
+    assert!((sim.dt() - 1.0 / 60.0).abs() < 1e-8, "{}", sim.dt());
+    let r = sim.step(3).unwrap();
+    assert_eq!(r.steps, 3);
+    assert_eq!((r.iterations, r.linear_iterations), (10, 0), "the default: 10 iterations, direct solve");
+    // Simulated seconds per wall second over the stepping: steps x dt / (steps x total_ms).
+    let expected = r.dt / (r.total_ms * 1e-3);
+    assert!(r.realtime_factor > 0.0 && (r.realtime_factor / expected - 1.0).abs() < 1e-9, "{r:?}");
+    assert!(floats(&sim.positions_bytes()).iter().all(|p| p.is_finite()));
+    let idle = sim.step(0).unwrap();
+    assert_eq!((idle.steps, idle.realtime_factor), (0, 0.0));
+    // Chebyshev counts its linear sweeps; an explicit integrator has no iterations.
+    sim.set_projective(Some(Scheme::Midpoint), Some(GlobalSolve::Chebyshev), Some(4), None).unwrap();
+    let r = sim.step(1).unwrap();
+    assert!(r.iterations == 4 && r.linear_iterations > 0, "{r:?}");
+    sim.set_integrator(Integrator::Euler).unwrap();
+    let r = sim.step(1).unwrap();
+    assert!(r.steps > 1 && r.iterations == 0 && r.linear_iterations == 0 && r.realtime_factor > 0.0, "{r:?}");
+}
+
+#[test]
+fn every_scheme_and_solve_runs_where_the_scene_allows_it() {
+    for scheme in [Scheme::BackwardEuler, Scheme::Bdf2, Scheme::Midpoint] {
+        for solve in [GlobalSolve::Direct, GlobalSolve::Chebyshev, GlobalSolve::Multigrid] {
+            for (model, res) in [(ModelKind::Cloth, "17x17"), (ModelKind::Sphere, "small")] {
+                let c = SceneConfig {
+                    scheme: Some(scheme),
+                    global_solve: Some(solve),
+                    iterations: Some(3),
+                    anderson: Some(false),
+                    ..projective(model, res)
+                };
+                let what = format!("{scheme:?} {solve:?} {model:?}");
+                if solve == GlobalSolve::Multigrid && model != ModelKind::Cloth {
+                    let reason = invalid_reason(Simulation::new(c));
+                    assert!(reason.contains("global_solve") && reason.contains("multigrid"), "{what}: {reason}");
+                    continue;
+                }
+                let sim = Simulation::new(c).unwrap_or_else(|e| panic!("{what}: {e}"));
+                let r = sim.step(2).unwrap();
+                assert!(r.steps == 2 && r.iterations == 3 && r.energy.is_finite(), "{what}: {r:?}");
+                assert!(floats(&sim.positions_bytes()).iter().all(|p| p.is_finite()), "{what}");
+                let c = sim.config();
+                assert_eq!(
+                    (c.scheme, c.global_solve, c.iterations, c.anderson),
+                    (Some(scheme), Some(solve), Some(3), Some(false))
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn hot_swaps_to_and_from_projective_keep_the_state() {
+    let sim = Simulation::new(config(ModelKind::Box, "small")).unwrap();
+    sim.step(5).unwrap();
+    let before = sim.positions_bytes();
+    let time = sim.step(0).unwrap().sim_time;
+    sim.set_integrator(Integrator::Projective).unwrap();
+    assert_eq!(before, sim.positions_bytes());
+    assert_eq!(time, sim.step(0).unwrap().sim_time);
+    assert!((sim.dt() - 1.0 / 60.0).abs() < 1e-8, "auto dt is chosen again: {}", sim.dt());
+    let r = sim.step(2).unwrap();
+    assert!(r.steps == 2 && r.iterations == 10 && r.sim_time > time, "{r:?}");
+    // New settings swap at once under projective, keeping the state.
+    let before = sim.positions_bytes();
+    sim.set_projective(Some(Scheme::BackwardEuler), Some(GlobalSolve::Chebyshev), Some(7), Some(false)).unwrap();
+    assert_eq!(before, sim.positions_bytes());
+    assert_eq!(sim.step(1).unwrap().iterations, 7);
+    // Refused settings change nothing.
+    let kept = sim.config();
+    let reason = invalid_reason(sim.set_projective(None, Some(GlobalSolve::Multigrid), None, None));
+    assert!(reason.contains("global_solve"), "{reason}");
+    let reason = invalid_reason(sim.set_projective(None, None, Some(0), None));
+    assert!(reason.contains("iterations"), "{reason}");
+    assert_eq!(sim.config(), kept);
+    assert_eq!(sim.step(1).unwrap().iterations, 7);
+    // Back to an explicit integrator: the state is kept and the settings wait for the next swap.
+    let before = sim.positions_bytes();
+    sim.set_integrator(Integrator::Verlet).unwrap();
+    assert_eq!(before, sim.positions_bytes());
+    assert!(sim.dt() < 0.01, "verlet's auto dt: {}", sim.dt());
+    sim.set_projective(None, None, Some(2), None).unwrap();
+    assert_eq!(sim.config().integrator, Integrator::Verlet);
+    assert_eq!(sim.step(1).unwrap().iterations, 0);
+    sim.set_integrator(Integrator::Projective).unwrap();
+    assert_eq!(sim.step(1).unwrap().iterations, 2);
+    // Defaults (null) again: BDF2, direct, 10.
+    sim.set_projective(None, None, None, None).unwrap();
+    let r = sim.step(1).unwrap();
+    assert_eq!((r.iterations, r.linear_iterations), (10, 0));
+}
+
+#[test]
+fn projective_on_gpu_hybrid_is_refused_by_name() {
+    if !available_backends().contains(&Backend::GpuHybrid) {
+        // Without an adapter the backend itself is refused first (tests/gpu.rs runs the pair on one).
+        let r = Simulation::new(SceneConfig { backend: Backend::GpuHybrid, ..projective(ModelKind::Cloth, "8x8") });
+        assert!(matches!(r, Err(HookeError::GpuUnavailable { .. })), "{:?}", r.err());
+        return;
+    }
+    let r = Simulation::new(SceneConfig { backend: Backend::GpuHybrid, ..projective(ModelKind::Cloth, "8x8") });
+    let reason = invalid_reason(r);
+    assert!(reason.contains("projective") && reason.contains("gpu-hybrid"), "{reason}");
 }

@@ -1,9 +1,12 @@
 //! The GPU backends through the exported API: every integrator on `gpu` and
 //! `gpu-hybrid`, hot-swaps between CPU and GPU that keep the state, the
-//! implicit/gpu pair refused by name. Skips with a message where no adapter
+//! implicit/gpu and projective/gpu-hybrid pairs refused by name, projective
+//! on `gpu` as far as the device runs it. Skips with a message where no adapter
 //! exists, except under `CI=true`, where a missing adapter fails.
 
-use hooke_ffi::{Backend, HookeError, Integrator, ModelKind, Renderer, SceneConfig, Simulation, available_backends};
+use hooke_ffi::{
+    Backend, GlobalSolve, HookeError, Integrator, ModelKind, Renderer, SceneConfig, Simulation, available_backends,
+};
 
 fn config(model: ModelKind, resolution: &str, integrator: Integrator, backend: Backend) -> SceneConfig {
     SceneConfig { threads: Some(2), ..SceneConfig::new(model, resolution, integrator, backend) }
@@ -186,4 +189,56 @@ fn the_renderer_draws_cpu_and_gpu_simulations_offscreen_and_picks_the_body() {
         ),
         Err(HookeError::InvalidConfig { .. })
     ));
+}
+
+/// The reason of an `InvalidConfig`, failing on anything else.
+fn invalid<T>(r: Result<T, HookeError>) -> String {
+    match r {
+        Err(HookeError::InvalidConfig { reason }) => reason,
+        Err(other) => panic!("expected InvalidConfig, got {other:?}"),
+        Ok(_) => panic!("expected InvalidConfig, got Ok"),
+    }
+}
+
+#[test]
+fn projective_runs_on_gpu_where_the_device_has_its_solve_and_never_on_gpu_hybrid() {
+    if !have_gpu() {
+        return;
+    }
+    let cloth = |backend| config(ModelKind::Cloth, "16x16", Integrator::Projective, backend);
+    let reason = invalid(Simulation::new(cloth(Backend::GpuHybrid)));
+    assert!(reason.contains("projective") && reason.contains("gpu-hybrid"), "{reason}");
+    // Every projective setting is handed to the device, which names what it cannot run
+    // (the direct solve needs a factor: never on the device).
+    let reason = invalid(Simulation::new(cloth(Backend::Gpu)));
+    assert!(reason.contains("projective") && reason.contains("direct") && reason.contains("gpu"), "{reason}");
+    let chebyshev =
+        SceneConfig { global_solve: Some(GlobalSolve::Chebyshev), iterations: Some(4), ..cloth(Backend::Gpu) };
+    match Simulation::new(chebyshev.clone()) {
+        Ok(sim) => {
+            let r = sim.step(2).unwrap();
+            assert!(r.steps == 2 && r.realtime_factor > 0.0, "{r:?}");
+            let serial = Simulation::new(SceneConfig { backend: Backend::Serial, ..chebyshev }).unwrap();
+            serial.step(2).unwrap();
+            let (got, want) = (floats(&sim.positions_bytes()), floats(&serial.positions_bytes()));
+            let worst = got.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+            assert!(worst < 1e-3, "projective chebyshev on gpu is off serial by {worst} m");
+        }
+        Err(HookeError::InvalidConfig { reason }) => {
+            assert!(reason.contains("projective") && reason.contains("chebyshev") && reason.contains("gpu"), "{reason}")
+        }
+        Err(other) => panic!("projective chebyshev on gpu: {other:?}"),
+    }
+    // Swaps into a refused pair keep what runs.
+    let sim = Simulation::new(config(ModelKind::Cloth, "16x16", Integrator::Euler, Backend::GpuHybrid)).unwrap();
+    sim.step(1).unwrap();
+    let before = sim.positions_bytes();
+    assert!(invalid(sim.set_integrator(Integrator::Projective)).contains("gpu-hybrid"));
+    assert_eq!((sim.config().integrator, sim.positions_bytes()), (Integrator::Euler, before));
+    sim.set_backend(Backend::Serial).unwrap();
+    sim.set_integrator(Integrator::Projective).unwrap();
+    assert!(invalid(sim.set_backend(Backend::GpuHybrid)).contains("projective"));
+    assert!(invalid(sim.set_backend(Backend::Gpu)).contains("direct"));
+    assert_eq!(sim.config().backend, Backend::Serial);
+    assert!(sim.step(1).unwrap().iterations > 0);
 }
