@@ -375,6 +375,26 @@ impl Size {
             ModelKind::Drop => Size::Drop(resolution.parse().map_err(|_| bad("expected a node count, e.g. 3858"))?),
         })
     }
+
+    /// About how many nodes a scene of this size has (exact for the cloth).
+    pub(crate) fn nodes(self) -> u64 {
+        match self {
+            Size::Cloth(w, h) => (w as u64).saturating_mul(h as u64),
+            Size::Body(shape, res) => shape.target_nodes(res) as u64,
+            Size::Drop(n) => n as u64,
+        }
+    }
+
+    /// The resolution as written canonically: `50x50`, `small`, `3858`.
+    pub(crate) fn canonical(self) -> String {
+        match self {
+            Size::Cloth(w, h) => format!("{w}x{h}"),
+            Size::Body(_, Resolution::Small) => "small".into(),
+            Size::Body(_, Resolution::Medium) => "medium".into(),
+            Size::Body(_, Resolution::Large) => "large".into(),
+            Size::Drop(n) => n.to_string(),
+        }
+    }
 }
 
 /// A scene's geometry, chosen by model and resolution once; the parameters

@@ -11,6 +11,8 @@
 //!   upload a frame), or offscreen as PNG bytes; an orbit camera and a touch
 //!   pick. On Android two JNI entry points (`HookeSurface`, `android.rs`)
 //!   turn a Java `Surface` into the window pointer.
+//! - [`recommended_method`]: the method a work-precision study named for a
+//!   model and size ([`MethodTable`]), and [`apply_method`] to open a scene with it.
 //! - [`available_backends`], [`init_logging`].
 //! - [`HookeError`] (Kotlin: `HookeException`): every failure is a typed
 //!   case, and every exported call catches panics, so none crosses the FFI.
@@ -27,6 +29,7 @@ mod config;
 mod error;
 mod gpu;
 mod logging;
+mod methods;
 mod renderer;
 mod simulation;
 
@@ -37,5 +40,6 @@ pub use config::{
 };
 pub use error::{HookeError, Result};
 pub use logging::{LogLevel, init_logging};
+pub use methods::{MethodChoice, MethodGoal, MethodTable, apply_method, recommended_method};
 pub use renderer::{CameraPose, Renderer};
 pub use simulation::{GPU_CHECK_EVERY_CALLS, MAX_STEPS_PER_CALL, Simulation, StepReport};
