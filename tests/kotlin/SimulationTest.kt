@@ -54,6 +54,26 @@ fun isMesh(rgb: Int): Boolean {
     return r > 40 && r > g + 20 && g >= b
 }
 
+/** A method table in the study's format (a fixture: the tests do not depend on the built-in one). */
+val METHODS_FIXTURE = """
+{ "generated_by": "fixture", "machine": "fixture machine", "threads": 2, "t_end": 1.0,
+  "scenes": [
+    { "model": "cloth", "resolution": "20x20", "nodes": 400,
+      "baseline": { "integrator": "euler", "dt": 0.0003, "rms_error_m": 0.01, "max_error_m": 0.03, "com_error_m": 0.004, "realtime_factor": 9.0 },
+      "accurate": { "integrator": "verlet", "dt": 0.0006, "rms_error_m": 0.012, "max_error_m": 0.04, "com_error_m": 0.005, "realtime_factor": 14.0 },
+      "realtime": { "integrator": "rk4", "dt": 0.001, "rms_error_m": 0.002, "max_error_m": 0.005, "com_error_m": 0.001, "realtime_factor": 3.5 } },
+    { "model": "cloth", "resolution": "50x50", "nodes": 2500,
+      "baseline": { "integrator": "euler", "dt": 0.00012, "rms_error_m": 0.0365, "max_error_m": 0.11, "com_error_m": 0.0087, "realtime_factor": 0.4 },
+      "accurate": { "integrator": "verlet", "dt": 0.0004, "rms_error_m": 0.012, "max_error_m": 0.04, "com_error_m": 0.005, "realtime_factor": 0.9 },
+      "realtime": { "integrator": "projective", "scheme": "bdf2", "global_solve": "multigrid", "iterations": 8, "anderson": true,
+                    "dt": 0.016667, "rms_error_m": 0.05, "max_error_m": 0.2, "com_error_m": 0.01, "realtime_factor": 1.6 } },
+    { "model": "box", "resolution": "small", "nodes": 707,
+      "baseline": { "integrator": "euler", "dt": 0.000242, "rms_error_m": 0.02, "max_error_m": 0.05, "com_error_m": 0.01, "realtime_factor": 0.3 },
+      "accurate": { "integrator": "implicit", "dt": 0.001, "rms_error_m": 0.025, "max_error_m": 0.06, "com_error_m": 0.012, "realtime_factor": 0.8 },
+      "realtime": null }
+  ] }
+"""
+
 val MODELS = listOf(
     ModelKind.CLOTH to "12x10",
     ModelKind.BOX to "small",
@@ -81,13 +101,24 @@ class SimulationTest {
                 assertTrue(e.reason, e.reason.contains("implicit") && e.reason.contains("gpu"))
                 continue
             }
+            if (integrator == Integrator.PROJECTIVE && (backend == Backend.GPU_HYBRID || backend == Backend.GPU)) {
+                // gpu-hybrid's device work is a force evaluation projective never makes; the device
+                // has no direct solve (the default). Both are typed refusals naming the pair.
+                val e = assertFailsWith<HookeException.InvalidConfig> { Simulation(config(model, res, integrator, backend)) }
+                val named = if (backend == Backend.GPU) "direct" else "gpu-hybrid"
+                assertTrue(e.reason, e.reason.contains("projective") && e.reason.contains(named))
+                continue
+            }
             Simulation(config(model, res, integrator, backend)).use { sim ->
                 val r = sim.step(1u)
                 val what = "$model $res $integrator $backend: $r"
                 assertTrue(what, r.steps > 0u && r.simTime > 0.0 && r.energy.isFinite())
                 // On gpu the passes run back to back on the device: no force/integrate split (NaN).
                 val split = if (backend == Backend.GPU) r.forceMs.isNaN() && r.integrateMs.isNaN() else r.forceMs >= 0.0 && r.integrateMs >= 0.0
-                assertTrue(what, r.totalMs > 0.0 && split && r.stepsPerSecond > 0.0)
+                assertTrue(what, r.totalMs > 0.0 && split && r.stepsPerSecond > 0.0 && r.realtimeFactor > 0.0)
+                // Projective reports its iterations (10 by default); the explicit integrators have none.
+                if (integrator == Integrator.PROJECTIVE) assertEquals(what, 10u, r.iterations)
+                if (integrator != Integrator.PROJECTIVE && integrator != Integrator.IMPLICIT) assertEquals(what, 0u, r.iterations)
                 assertTrue(what, floats(sim.positionsBytes()).all { it.isFinite() })
                 assertEquals(integrator, sim.config().integrator)
             }
@@ -125,6 +156,7 @@ class SimulationTest {
                 assertEquals(backend, sim.config().backend)
                 sim.step(1u)
             }
+            sim.setBackend(Backend.SERIAL) // projective does not run on gpu-hybrid, listed last
             for (integrator in Integrator.values()) {
                 val before = sim.positionsBytes()
                 val time = sim.step(0u).simTime
@@ -139,6 +171,104 @@ class SimulationTest {
             }
             assertEquals(0.0, sim.step(0u).simTime, 0.0)
         }
+    }
+
+    @Test fun projectiveReportsItsIterationsHotSwapsAndRefusesBadSettings() {
+        Simulation(config(ModelKind.CLOTH, "20x20", Integrator.PROJECTIVE)).use { sim ->
+            assertEquals(1.0 / 60, sim.dt(), 1e-8) // auto dt: one display frame
+            val r = sim.step(2u)
+            assertEquals(2u, r.steps)
+            assertEquals(10u, r.iterations)
+            assertEquals(0u, r.linearIterations) // the direct solve has no inner iterations
+            // Simulated seconds per wall second of the stepping.
+            assertEquals(r.dt / (r.totalMs * 1e-3), r.realtimeFactor, 1e-9 * r.realtimeFactor)
+            assertEquals(0.0, sim.step(0u).realtimeFactor, 0.0)
+            sim.setProjective(Scheme.MIDPOINT, GlobalSolve.CHEBYSHEV, 6u, null)
+            val c = sim.step(1u)
+            assertTrue("$c", c.iterations == 6u && c.linearIterations > 0u && c.realtimeFactor > 0.0)
+            assertEquals(GlobalSolve.CHEBYSHEV, sim.config().globalSolve)
+            // Refused settings name the field and change nothing.
+            val before = sim.config()
+            val e = assertFailsWith<HookeException.InvalidConfig> { sim.setProjective(null, null, 0u, null) }
+            assertTrue(e.reason, e.reason.contains("iterations"))
+            assertFailsWith<HookeException.InvalidConfig> { sim.setProjective(null, null, 100001u, null) }
+            assertEquals(before, sim.config())
+        }
+        // Hot swaps to and from projective keep positions and time.
+        Simulation(config(ModelKind.BOX, "small")).use { sim ->
+            sim.step(3u)
+            for (integrator in listOf(Integrator.PROJECTIVE, Integrator.RK4, Integrator.PROJECTIVE, Integrator.EULER)) {
+                val before = sim.positionsBytes()
+                val time = sim.step(0u).simTime
+                sim.setIntegrator(integrator)
+                assertArrayEquals("$integrator", before, sim.positionsBytes())
+                assertEquals(time, sim.step(0u).simTime, 0.0)
+                val r = sim.step(1u)
+                assertTrue("$integrator: $r", r.simTime > time)
+                assertEquals("$integrator: $r", integrator == Integrator.PROJECTIVE, r.iterations > 0u)
+            }
+            val e = assertFailsWith<HookeException.InvalidConfig> { sim.setProjective(null, GlobalSolve.MULTIGRID, null, null) }
+            assertTrue(e.reason, e.reason.contains("global_solve") && e.reason.contains("multigrid"))
+        }
+        val box = config(ModelKind.BOX, "small", Integrator.PROJECTIVE)
+        for (bad in listOf(box.copy(globalSolve = GlobalSolve.MULTIGRID), box.copy(iterations = 0u), box.copy(iterations = 100001u))) {
+            assertFailsWith<HookeException.InvalidConfig>("$bad") { Simulation(bad).close() }
+        }
+        // A bad pair: projective on gpu-hybrid is refused by name (GPU unavailable without an adapter).
+        val hybrid = config(ModelKind.CLOTH, "10x10", Integrator.PROJECTIVE, Backend.GPU_HYBRID)
+        if (gpuAvailable()) {
+            val e = assertFailsWith<HookeException.InvalidConfig> { Simulation(hybrid) }
+            assertTrue(e.reason, e.reason.contains("projective") && e.reason.contains("gpu-hybrid"))
+        } else {
+            assertFailsWith<HookeException.GpuUnavailable> { Simulation(hybrid) }
+        }
+    }
+
+    @Test fun theMethodTableNamesAMethodPerGoalAndTheNearestSize() {
+        val table = MethodTable.fromJson(METHODS_FIXTURE)
+        assertEquals("fixture machine", table.machine())
+        assertEquals(listOf("20x20", "50x50"), table.resolutions(ModelKind.CLOTH))
+        val accurate = table.recommended(ModelKind.CLOTH, "50x50", MethodGoal.ACCURATE)
+        assertEquals(Integrator.VERLET, accurate.integrator)
+        assertTrue(accurate.exactSize && accurate.goalMet)
+        assertEquals(0.012, accurate.rmsErrorM, 0.0)
+        val realtime = table.recommended(ModelKind.CLOTH, "50x50", MethodGoal.REAL_TIME)
+        assertEquals(Integrator.PROJECTIVE, realtime.integrator)
+        assertEquals(Scheme.BDF2, realtime.scheme)
+        assertEquals(GlobalSolve.MULTIGRID, realtime.globalSolve)
+        assertEquals(8u, realtime.iterations)
+        assertEquals(1.6, realtime.realtimeFactor, 0.0)
+        // 30x30 (900 nodes) is not listed: 20x20 (400) is nearer than 50x50 (2500).
+        val near = table.recommended(ModelKind.CLOTH, "30x30", MethodGoal.REAL_TIME)
+        assertEquals("20x20", near.resolution)
+        assertTrue(!near.exactSize && near.goalMet)
+        assertEquals(Integrator.RK4, near.integrator)
+        // Nothing runs in real time for the box: the faster of the others, said so.
+        val box = table.recommended(ModelKind.BOX, "large", MethodGoal.REAL_TIME)
+        assertTrue(!box.exactSize && !box.goalMet)
+        assertEquals(Integrator.IMPLICIT, box.integrator)
+        // Typed errors: a resolution the model cannot have, a model the table lacks, bad JSON.
+        val e = assertFailsWith<HookeException.InvalidConfig> { table.recommended(ModelKind.BOX, "huge", MethodGoal.ACCURATE) }
+        assertTrue(e.reason, e.reason.contains("huge"))
+        assertFailsWith<HookeException.NoMethod> { table.recommended(ModelKind.TORUS, "small", MethodGoal.ACCURATE) }
+        val bad = assertFailsWith<HookeException.InvalidConfig> { MethodTable.fromJson(METHODS_FIXTURE.replace("\"rk4\"", "\"rk5\"")) }
+        assertTrue(bad.reason, bad.reason.contains("integrator"))
+        // The built-in table answers, or says it has none.
+        try {
+            recommendedMethod(ModelKind.CLOTH, "50x50", MethodGoal.ACCURATE)
+        } catch (e: HookeException.NoMethod) {
+            assertTrue(e.reason, e.reason.contains("methods.json"))
+        }
+        // A choice applied to a config runs it, at the choice's dt.
+        val applied = applyMethod(config(ModelKind.CLOTH, "30x30"), realtime)
+        assertEquals(Integrator.PROJECTIVE, applied.integrator)
+        assertEquals(GlobalSolve.MULTIGRID, applied.globalSolve)
+        Simulation(applied).use { sim ->
+            assertEquals(realtime.dt, sim.dt(), 1e-8) // dt is kept in f32
+            val r = sim.step(1u)
+            assertTrue("$r", r.iterations == 8u && r.linearIterations > 0u)
+        }
+        table.close()
     }
 
     @Test fun framesAdvanceTheFrameTime() {

@@ -24,7 +24,27 @@ func u32s(_ data: Data) -> [UInt32] {
 }
 
 let models: [(ModelKind, String)] = [(.cloth, "12x10"), (.box, "small"), (.sphere, "small"), (.torus, "small"), (.drop, "400")]
-let integrators: [Integrator] = [.euler, .midpoint, .rk4, .verlet, .implicit]
+let integrators: [Integrator] = [.euler, .midpoint, .rk4, .verlet, .implicit, .projective]
+
+/// A method table in the study's format (a fixture: the tests do not depend on the built-in one).
+let methodsFixture = """
+{ "generated_by": "fixture", "machine": "fixture machine", "threads": 2, "t_end": 1.0,
+  "scenes": [
+    { "model": "cloth", "resolution": "20x20", "nodes": 400,
+      "baseline": { "integrator": "euler", "dt": 0.0003, "rms_error_m": 0.01, "max_error_m": 0.03, "com_error_m": 0.004, "realtime_factor": 9.0 },
+      "accurate": { "integrator": "verlet", "dt": 0.0006, "rms_error_m": 0.012, "max_error_m": 0.04, "com_error_m": 0.005, "realtime_factor": 14.0 },
+      "realtime": { "integrator": "rk4", "dt": 0.001, "rms_error_m": 0.002, "max_error_m": 0.005, "com_error_m": 0.001, "realtime_factor": 3.5 } },
+    { "model": "cloth", "resolution": "50x50", "nodes": 2500,
+      "baseline": { "integrator": "euler", "dt": 0.00012, "rms_error_m": 0.0365, "max_error_m": 0.11, "com_error_m": 0.0087, "realtime_factor": 0.4 },
+      "accurate": { "integrator": "verlet", "dt": 0.0004, "rms_error_m": 0.012, "max_error_m": 0.04, "com_error_m": 0.005, "realtime_factor": 0.9 },
+      "realtime": { "integrator": "projective", "scheme": "bdf2", "global_solve": "multigrid", "iterations": 8, "anderson": true,
+                    "dt": 0.016667, "rms_error_m": 0.05, "max_error_m": 0.2, "com_error_m": 0.01, "realtime_factor": 1.6 } },
+    { "model": "box", "resolution": "small", "nodes": 707,
+      "baseline": { "integrator": "euler", "dt": 0.000242, "rms_error_m": 0.02, "max_error_m": 0.05, "com_error_m": 0.01, "realtime_factor": 0.3 },
+      "accurate": { "integrator": "implicit", "dt": 0.001, "rms_error_m": 0.025, "max_error_m": 0.06, "com_error_m": 0.012, "realtime_factor": 0.8 },
+      "realtime": null }
+  ] }
+"""
 
 /// The error `body` throws, failing the test when it throws none or another type.
 func hookeError(_ what: String, _ body: () throws -> Void) -> HookeError? {
@@ -37,6 +57,10 @@ func hookeError(_ what: String, _ body: () throws -> Void) -> HookeError? {
         XCTFail("\(what): \(error) is not a HookeError")
     }
     return nil
+}
+
+extension Backend {
+    var isGpuBackend: Bool { self == .gpu || self == .gpuHybrid }
 }
 
 /// Whether the GPU backends run here; under CI=true (lavapipe installed) they must.
@@ -64,6 +88,8 @@ final class SimulationTests: XCTestCase {
         ("testEveryModelIntegratorAndBackendSteps", testEveryModelIntegratorAndBackendSteps),
         ("testBytesDecodeToNodesAndValidTriangles", testBytesDecodeToNodesAndValidTriangles),
         ("testHotSwapsKeepTheState", testHotSwapsKeepTheState),
+        ("testProjectiveReportsItsIterationsHotSwapsAndRefusesBadSettings", testProjectiveReportsItsIterationsHotSwapsAndRefusesBadSettings),
+        ("testTheMethodTableNamesAMethodPerGoalAndTheNearestSize", testTheMethodTableNamesAMethodPerGoalAndTheNearestSize),
         ("testFramesAdvanceTheFrameTime", testFramesAdvanceTheFrameTime),
         ("testParameterChangesAndPokesKeepTheState", testParameterChangesAndPokesKeepTheState),
         ("testHostileConfigsAreTypedErrors", testHostileConfigsAreTypedErrors),
@@ -94,13 +120,24 @@ final class SimulationTests: XCTestCase {
                         XCTAssertTrue(reason.contains("implicit") && reason.contains("gpu"), reason)
                         continue
                     }
+                    if integrator == .projective && backend.isGpuBackend {
+                        // gpu-hybrid's device work is a force evaluation projective never makes; the
+                        // device has no direct solve (the default). Typed refusals naming the pair.
+                        let e = hookeError("projective on \(backend)") { _ = try Simulation(config: config(model, res, integrator, backend)) }
+                        guard case let .InvalidConfig(reason)? = e else { return XCTFail("\(String(describing: e))") }
+                        XCTAssertTrue(reason.contains("projective") && reason.contains(backend == .gpu ? "direct" : "gpu-hybrid"), reason)
+                        continue
+                    }
                     let sim = try Simulation(config: config(model, res, integrator, backend))
                     let r = try sim.step(frames: 1)
                     let what = "\(model) \(res) \(integrator) \(backend): \(r)"
                     XCTAssertTrue(r.steps > 0 && r.simTime > 0 && r.energy.isFinite, what)
                     // On gpu the passes run back to back on the device: no force/integrate split (NaN).
                     let split = backend == .gpu ? r.forceMs.isNaN && r.integrateMs.isNaN : r.forceMs >= 0 && r.integrateMs >= 0
-                    XCTAssertTrue(r.totalMs > 0 && split && r.stepsPerSecond > 0, what)
+                    XCTAssertTrue(r.totalMs > 0 && split && r.stepsPerSecond > 0 && r.realtimeFactor > 0, what)
+                    // Projective reports its iterations (10 by default); the explicit integrators have none.
+                    if integrator == .projective { XCTAssertEqual(r.iterations, 10, what) }
+                    if integrator != .projective && integrator != .implicit { XCTAssertEqual(r.iterations, 0, what) }
                     XCTAssertTrue(floats(sim.positionsBytes()).allSatisfy { $0.isFinite }, what)
                     XCTAssertEqual(sim.config().integrator, integrator)
                 }
@@ -138,6 +175,7 @@ final class SimulationTests: XCTestCase {
             XCTAssertEqual(sim.config().backend, backend)
             _ = try sim.step(frames: 1)
         }
+        try sim.setBackend(backend: .serial) // projective does not run on gpu-hybrid, listed last
         for integrator in integrators {
             let before = sim.positionsBytes()
             let time = try sim.step(frames: 0).simTime
@@ -149,6 +187,108 @@ final class SimulationTests: XCTestCase {
         try sim.reset()
         XCTAssertEqual(try Simulation(config: config(.cloth, "16x16")).positionsBytes(), sim.positionsBytes())
         XCTAssertEqual(try sim.step(frames: 0).simTime, 0)
+    }
+
+    func testProjectiveReportsItsIterationsHotSwapsAndRefusesBadSettings() throws {
+        let sim = try Simulation(config: config(.cloth, "20x20", .projective))
+        XCTAssertEqual(sim.dt(), 1.0 / 60, accuracy: 1e-8) // auto dt: one display frame
+        let r = try sim.step(frames: 2)
+        XCTAssertEqual(r.steps, 2)
+        XCTAssertEqual(r.iterations, 10)
+        XCTAssertEqual(r.linearIterations, 0) // the direct solve has no inner iterations
+        // Simulated seconds per wall second of the stepping.
+        XCTAssertEqual(r.realtimeFactor, r.dt / (r.totalMs * 1e-3), accuracy: 1e-9 * r.realtimeFactor)
+        XCTAssertEqual(try sim.step(frames: 0).realtimeFactor, 0)
+        try sim.setProjective(scheme: .midpoint, globalSolve: .chebyshev, iterations: 6, anderson: nil)
+        let c = try sim.step(frames: 1)
+        XCTAssertTrue(c.iterations == 6 && c.linearIterations > 0 && c.realtimeFactor > 0, "\(c)")
+        XCTAssertEqual(sim.config().globalSolve, .chebyshev)
+        // Refused settings name the field and change nothing.
+        let kept = sim.config()
+        let e = hookeError("0 iterations") { try sim.setProjective(scheme: nil, globalSolve: nil, iterations: 0, anderson: nil) }
+        guard case let .InvalidConfig(reason)? = e else { return XCTFail("\(String(describing: e))") }
+        XCTAssertTrue(reason.contains("iterations"), reason)
+        assertInvalidConfig("100001 iterations") { try sim.setProjective(scheme: nil, globalSolve: nil, iterations: 100_001, anderson: nil) }
+        XCTAssertEqual(sim.config(), kept)
+
+        // Hot swaps to and from projective keep positions and time.
+        let body = try Simulation(config: config(.box, "small"))
+        _ = try body.step(frames: 3)
+        for integrator in [Integrator.projective, .rk4, .projective, .euler] {
+            let before = body.positionsBytes()
+            let time = try body.step(frames: 0).simTime
+            try body.setIntegrator(integrator: integrator)
+            XCTAssertEqual(before, body.positionsBytes(), "\(integrator)")
+            XCTAssertEqual(time, try body.step(frames: 0).simTime)
+            let r = try body.step(frames: 1)
+            XCTAssertTrue(r.simTime > time, "\(integrator): \(r)")
+            XCTAssertEqual(integrator == .projective, r.iterations > 0, "\(integrator): \(r)")
+        }
+        let multigrid = hookeError("multigrid on a box") { try body.setProjective(scheme: nil, globalSolve: .multigrid, iterations: nil, anderson: nil) }
+        guard case let .InvalidConfig(why)? = multigrid else { return XCTFail("\(String(describing: multigrid))") }
+        XCTAssertTrue(why.contains("global_solve") && why.contains("multigrid"), why)
+        var bad = config(.box, "small", .projective)
+        bad.globalSolve = .multigrid
+        assertInvalidConfig("multigrid box") { _ = try Simulation(config: bad) }
+        bad.globalSolve = nil
+        bad.iterations = 0
+        assertInvalidConfig("0 iterations") { _ = try Simulation(config: bad) }
+
+        // A bad pair: projective on gpu-hybrid is refused by name (GPU unavailable without an adapter).
+        let hybrid = config(.cloth, "10x10", .projective, .gpuHybrid)
+        let refused = hookeError("projective on gpu-hybrid") { _ = try Simulation(config: hybrid) }
+        if gpuAvailable() {
+            guard case let .InvalidConfig(reason)? = refused else { return XCTFail("\(String(describing: refused))") }
+            XCTAssertTrue(reason.contains("projective") && reason.contains("gpu-hybrid"), reason)
+        } else {
+            guard case .GpuUnavailable? = refused else { return XCTFail("\(String(describing: refused))") }
+        }
+    }
+
+    func testTheMethodTableNamesAMethodPerGoalAndTheNearestSize() throws {
+        let table = try MethodTable.fromJson(json: methodsFixture)
+        XCTAssertEqual(table.machine(), "fixture machine")
+        XCTAssertEqual(table.resolutions(model: .cloth), ["20x20", "50x50"])
+        let accurate = try table.recommended(model: .cloth, resolution: "50x50", goal: .accurate)
+        XCTAssertEqual(accurate.integrator, .verlet)
+        XCTAssertTrue(accurate.exactSize && accurate.goalMet)
+        XCTAssertEqual(accurate.rmsErrorM, 0.012)
+        let realtime = try table.recommended(model: .cloth, resolution: "50x50", goal: .realTime)
+        XCTAssertEqual(realtime.integrator, .projective)
+        XCTAssertEqual(realtime.scheme, .bdf2)
+        XCTAssertEqual(realtime.globalSolve, .multigrid)
+        XCTAssertEqual(realtime.iterations, 8)
+        XCTAssertEqual(realtime.realtimeFactor, 1.6)
+        // 30x30 (900 nodes) is not listed: 20x20 (400) is nearer than 50x50 (2500).
+        let near = try table.recommended(model: .cloth, resolution: "30x30", goal: .realTime)
+        XCTAssertEqual(near.resolution, "20x20")
+        XCTAssertTrue(!near.exactSize && near.goalMet)
+        XCTAssertEqual(near.integrator, .rk4)
+        // Nothing runs in real time for the box: the faster of the others, said so.
+        let box = try table.recommended(model: .box, resolution: "large", goal: .realTime)
+        XCTAssertTrue(!box.exactSize && !box.goalMet)
+        XCTAssertEqual(box.integrator, .implicit)
+        // Typed errors: a resolution the model cannot have, a model the table lacks, bad JSON.
+        assertInvalidConfig("box huge") { _ = try table.recommended(model: .box, resolution: "huge", goal: .accurate) }
+        let none = hookeError("torus") { _ = try table.recommended(model: .torus, resolution: "small", goal: .accurate) }
+        guard case .NoMethod? = none else { return XCTFail("\(String(describing: none))") }
+        let bad = hookeError("rk5") { _ = try MethodTable.fromJson(json: methodsFixture.replacingOccurrences(of: "\"rk4\"", with: "\"rk5\"")) }
+        guard case let .InvalidConfig(reason)? = bad else { return XCTFail("\(String(describing: bad))") }
+        XCTAssertTrue(reason.contains("integrator"), reason)
+        // The built-in table answers, or says it has none.
+        do {
+            _ = try recommendedMethod(model: .cloth, resolution: "50x50", goal: .accurate)
+        } catch let HookeError.NoMethod(reason) {
+            XCTAssertTrue(reason.contains("methods.json"), reason)
+        }
+        // A choice applied to a config runs it, at the choice's dt.
+        let applied = applyMethod(config: config(.cloth, "30x30"), choice: realtime)
+        XCTAssertEqual(applied.integrator, .projective)
+        XCTAssertEqual(applied.globalSolve, .multigrid)
+        let sim = try Simulation(config: applied)
+        XCTAssertEqual(sim.dt(), realtime.dt, accuracy: 1e-8) // dt is kept in f32
+        let r = try sim.step(frames: 1)
+        XCTAssertTrue(r.iterations == 8 && r.linearIterations > 0, "\(r)")
     }
 
     func testFramesAdvanceTheFrameTime() throws {
