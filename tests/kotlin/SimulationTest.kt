@@ -227,6 +227,7 @@ class SimulationTest {
     @Test fun theMethodTableNamesAMethodPerGoalAndTheNearestSize() {
         val table = MethodTable.fromJson(METHODS_FIXTURE)
         assertEquals("fixture machine", table.machine())
+        assertEquals(1.0, table.recommended(ModelKind.CLOTH, "20x20", MethodGoal.ACCURATE).tEnd!!, 0.0)
         assertEquals(listOf("20x20", "50x50"), table.resolutions(ModelKind.CLOTH))
         val accurate = table.recommended(ModelKind.CLOTH, "50x50", MethodGoal.ACCURATE)
         assertEquals(Integrator.VERLET, accurate.integrator)

@@ -248,6 +248,7 @@ final class SimulationTests: XCTestCase {
     func testTheMethodTableNamesAMethodPerGoalAndTheNearestSize() throws {
         let table = try MethodTable.fromJson(json: methodsFixture)
         XCTAssertEqual(table.machine(), "fixture machine")
+        XCTAssertEqual(try table.recommended(model: .cloth, resolution: "20x20", goal: .accurate).tEnd, 1.0)
         XCTAssertEqual(table.resolutions(model: .cloth), ["20x20", "50x50"])
         let accurate = try table.recommended(model: .cloth, resolution: "50x50", goal: .accurate)
         XCTAssertEqual(accurate.integrator, .verlet)

@@ -50,6 +50,8 @@ pub struct MethodChoice {
     pub realtime_factor: f64,
     /// The machine the study ran on (null when the table does not say).
     pub machine: Option<String>,
+    /// The simulated time the errors are measured at, s (null when the table does not say).
+    pub t_end: Option<f64>,
     /// The table's size the method was measured at (canonical: `50x50`, `small`, `3858`).
     pub resolution: String,
     /// That size's node count.
@@ -172,6 +174,7 @@ fn built_in_table() -> Result<&'static Table> {
 struct TableFile {
     generated_by: Option<String>,
     machine: Option<String>,
+    t_end: Option<f64>,
     scenes: Vec<SceneFile>,
 }
 
@@ -212,6 +215,7 @@ struct MethodFile {
 struct Table {
     generated_by: Option<String>,
     machine: Option<String>,
+    t_end: Option<f64>,
     rows: Vec<Row>,
 }
 
@@ -251,6 +255,11 @@ impl Table {
     /// `InvalidConfig` ("method table: ...") naming the place of the first problem.
     fn parse(json: &str) -> Result<Self> {
         let file: TableFile = serde_json::from_str(json).map_err(table_error)?;
+        if let Some(t) = file.t_end
+            && !(t.is_finite() && t > 0.0)
+        {
+            return Err(table_error(format!("t_end: {t}: must be a number of seconds > 0")));
+        }
         let mut rows: Vec<Row> = Vec::with_capacity(file.scenes.len());
         for (i, scene) in file.scenes.iter().enumerate() {
             let at = format!("scenes[{i}]");
@@ -260,7 +269,7 @@ impl Table {
             }
             rows.push(row);
         }
-        Ok(Table { generated_by: file.generated_by, machine: file.machine, rows })
+        Ok(Table { generated_by: file.generated_by, machine: file.machine, t_end: file.t_end, rows })
     }
 
     fn recommended(&self, model: ModelKind, resolution: &str, goal: MethodGoal) -> Result<MethodChoice> {
@@ -306,6 +315,7 @@ impl Table {
             com_error_m: method.com_error_m,
             realtime_factor: method.realtime_factor,
             machine: self.machine.clone(),
+            t_end: self.t_end,
             resolution: row.resolution.clone(),
             nodes: row.nodes,
             exact_size: row.resolution == canonical,
@@ -477,7 +487,7 @@ mod tests {
         assert_eq!(t.rows[3].resolution, "3858", "a bare number is a drop's size");
         assert_eq!((t.rows[3].accurate.as_ref(), t.rows[3].realtime.as_ref()), (None, None));
         let minimal = Table::parse(r#"{"scenes": []}"#).unwrap();
-        assert_eq!((minimal.machine, minimal.generated_by, minimal.rows.len()), (None, None, 0));
+        assert_eq!((minimal.machine, minimal.generated_by, minimal.t_end, minimal.rows.len()), (None, None, None, 0));
     }
 
     #[test]
@@ -489,7 +499,7 @@ mod tests {
         assert_eq!((acc.rms_error_m, acc.max_error_m, acc.com_error_m, acc.realtime_factor), (0.05, 0.2, 0.01, 1.6));
         assert!(acc.exact_size && acc.goal_met);
         assert_eq!((acc.resolution.as_str(), acc.nodes), ("50x50", 2500));
-        assert_eq!(acc.machine.as_deref(), Some("test machine, 2 threads"));
+        assert_eq!((acc.machine.as_deref(), acc.t_end), (Some("test machine, 2 threads"), Some(1.0)));
         let rt = t.recommended(ModelKind::Cloth, " 50x50 ", MethodGoal::RealTime).unwrap();
         assert_eq!(
             (rt.scheme, rt.global_solve, rt.realtime_factor),
@@ -576,6 +586,7 @@ mod tests {
         let cases: Vec<(String, &str)> = vec![
             ("not json".into(), "method table"),
             (r#"{"machine": "m"}"#.into(), "scenes"),
+            (r#"{"t_end": -1, "scenes": []}"#.into(), "t_end"),
             (scene("curtain", "20x20", method), "scenes[0].model"),
             (scene("cloth", "big", method), "scenes[0].resolution"),
             (scene("box", "20x20", method), "scenes[0].resolution"),
