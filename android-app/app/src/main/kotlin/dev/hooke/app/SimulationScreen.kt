@@ -38,6 +38,7 @@ import androidx.compose.ui.unit.dp
 import androidx.compose.ui.unit.sp
 import androidx.compose.ui.viewinterop.AndroidView
 import androidx.lifecycle.compose.collectAsStateWithLifecycle
+import dev.hooke.Integrator
 import dev.hooke.core.Action
 import dev.hooke.core.Catalog
 import dev.hooke.core.Phase
@@ -86,8 +87,26 @@ private fun Pickers(state: ScreenState, vm: SimulationViewModel) {
         Picker("resolution", sel.resolution, Catalog.resolutions(sel.model).map { Choice(it, it) }, "picker-resolution", ready) {
             vm.select(sel.copy(resolution = it))
         }
+        Picker("goal", Catalog.name(sel.goal), Catalog.goals.map { Choice(it, Catalog.name(it)) }, "picker-goal", ready) {
+            vm.select(sel.copy(goal = it))
+        }
         Picker("integrator", Catalog.name(sel.integrator), Catalog.integrators.map { Choice(it, Catalog.name(it)) }, "picker-integrator", ready) {
             vm.select(sel.copy(integrator = it))
+        }
+        if (sel.integrator == Integrator.PROJECTIVE) {
+            // Null settings are the library's defaults.
+            Picker("scheme", sel.scheme?.let(Catalog::name) ?: "default", Catalog.schemes.map { Choice(it, Catalog.name(it)) }, "picker-scheme", ready) {
+                vm.select(sel.copy(scheme = it))
+            }
+            Picker(
+                "solve", sel.globalSolve?.let(Catalog::name) ?: "default",
+                Catalog.globalSolves(sel.model).map { Choice(it, Catalog.name(it)) }, "picker-solve", ready,
+            ) {
+                vm.select(sel.copy(globalSolve = it))
+            }
+            Picker("iterations", sel.iterations?.toString() ?: "default", Catalog.iterations.map { Choice(it, it.toString()) }, "picker-iterations", ready) {
+                vm.select(sel.copy(iterations = it))
+            }
         }
         Picker(
             "backend", Catalog.name(sel.backend),
@@ -108,6 +127,9 @@ private fun TimingOverlay(state: ScreenState, modifier: Modifier) {
             state.scene?.let {
                 Text(TimingFormat.scene(it, fixedDt = state.selection.dt != null), style = style, modifier = Modifier.testTag("scene-info"))
             }
+            state.method?.let {
+                Text(TimingFormat.published(it, state.selection.goal), style = style, modifier = Modifier.testTag("method"))
+            }
             val t = state.timing
             if (t == null) {
                 Text(if (state.phase == Phase.RUNNING) "stepping…" else "no timings yet: start", style = style, modifier = Modifier.testTag("timing-none"))
@@ -116,6 +138,7 @@ private fun TimingOverlay(state: ScreenState, modifier: Modifier) {
                 Text(TimingFormat.integrate(t), style = style, modifier = Modifier.testTag("timing-integrate"))
                 Text(TimingFormat.total(t), style = style, modifier = Modifier.testTag("timing-total"))
                 Text(TimingFormat.rates(t), style = style, modifier = Modifier.testTag("timing-rate"))
+                Text(TimingFormat.realtime(t), style = style, modifier = Modifier.testTag("timing-realtime"))
                 state.scene?.work?.let { Text(TimingFormat.work(it), style = style, modifier = Modifier.testTag("timing-work")) }
                 HistoryPlot(t.history, Modifier.padding(top = 4.dp).size(180.dp, 40.dp))
             }

@@ -1,9 +1,13 @@
 package dev.hooke.core
 
 import dev.hooke.Backend
+import dev.hooke.GlobalSolve
 import dev.hooke.Integrator
+import dev.hooke.MethodChoice
+import dev.hooke.MethodGoal
 import dev.hooke.ModelKind
 import dev.hooke.SceneConfig
+import dev.hooke.Scheme
 import dev.hooke.Simulation
 import dev.hooke.availableBackends
 
@@ -12,6 +16,15 @@ object Catalog {
     val models: List<ModelKind> = ModelKind.entries
     val integrators: List<Integrator> = Integrator.entries
     val backends: List<Backend> = Backend.entries
+    val goals: List<MethodGoal> = MethodGoal.entries
+    val schemes: List<Scheme> = Scheme.entries
+
+    /** Local/global iterations per projective step offered by the picker. */
+    val iterations: List<UInt> = listOf(1u, 2u, 5u, 10u, 20u, 50u)
+
+    /** The global solves [model] can use: multigrid needs the cloth's regular grid. */
+    fun globalSolves(model: ModelKind): List<GlobalSolve> =
+        GlobalSolve.entries.filter { it != GlobalSolve.MULTIGRID || model == ModelKind.CLOTH }
 
     /** The resolutions offered for [model]: the paper's sizes, and a small cloth for slow phones. */
     fun resolutions(model: ModelKind): List<String> = when (model) {
@@ -31,6 +44,15 @@ object Catalog {
     fun name(integrator: Integrator): String = integrator.name.lowercase()
 
     fun name(backend: Backend): String = backend.name.lowercase().replace('_', '-')
+
+    fun name(scheme: Scheme): String = scheme.name.lowercase().replace('_', '-')
+
+    fun name(solve: GlobalSolve): String = solve.name.lowercase()
+
+    fun name(goal: MethodGoal): String = when (goal) {
+        MethodGoal.ACCURATE -> "Accurate"
+        MethodGoal.REAL_TIME -> "Real time"
+    }
 }
 
 /** The user's choice of scene: what the pickers show. [dt] null is the automatic time step. */
@@ -43,6 +65,13 @@ data class Selection(
     val dt: Double? = null,
     /** Worker threads of the threaded backends; null = every core. */
     val threads: UInt? = null,
+    /** Projective dynamics' settings; null: the library's default. */
+    val scheme: Scheme? = null,
+    val globalSolve: GlobalSolve? = null,
+    val iterations: UInt? = null,
+    val anderson: Boolean? = null,
+    /** What a newly picked model or size opens with: the method table's choice for this goal. */
+    val goal: MethodGoal = MethodGoal.REAL_TIME,
 ) {
     fun toSceneConfig(): SceneConfig = SceneConfig(
         model = model,
@@ -51,11 +80,44 @@ data class Selection(
         backend = backend,
         threads = threads,
         dt = dt,
+        scheme = scheme,
+        globalSolve = globalSolve,
+        iterations = iterations,
+        anderson = anderson,
     )
 
-    /** The same scene on a new model, at that model's default resolution. */
+    /**
+     * The same scene on a new model, at that model's default resolution (a multigrid solve,
+     * which only the cloth can use, back to the default).
+     */
     fun withModel(model: ModelKind): Selection =
-        if (model == this.model) this else copy(model = model, resolution = Catalog.defaultResolution(model), dt = null)
+        if (model == this.model) {
+            this
+        } else {
+            copy(
+                model = model,
+                resolution = Catalog.defaultResolution(model),
+                dt = null,
+                globalSolve = globalSolve?.takeIf { it in Catalog.globalSolves(model) },
+            )
+        }
+
+    /** This selection running [choice]: its integrator, projective settings and time step. */
+    fun withMethod(choice: MethodChoice): Selection = copy(
+        integrator = choice.integrator,
+        scheme = choice.scheme,
+        globalSolve = choice.globalSolve,
+        iterations = choice.iterations,
+        anderson = choice.anderson,
+        dt = choice.dt,
+    )
+
+    /** Whether this selection runs [choice] as published (so its errors describe what is on screen). */
+    fun runs(choice: MethodChoice): Boolean = this == withMethod(choice)
+
+    /** Whether the two differ in projective dynamics' settings. */
+    fun projectiveDiffers(other: Selection): Boolean =
+        scheme != other.scheme || globalSolve != other.globalSolve || iterations != other.iterations || anderson != other.anderson
 }
 
 /** A backend for the picker: enabled when [reason] is null, else disabled with the reason shown. */

@@ -2,6 +2,7 @@ package dev.hooke.core
 
 import dev.hooke.Backend
 import dev.hooke.HookeException
+import dev.hooke.MethodChoice
 import java.util.Locale
 
 /** Where the simulation screen is. */
@@ -65,6 +66,10 @@ sealed class ScreenError {
         override val message: String get() = "GPU unavailable: $reason"
     }
 
+    data class NoMethod(val reason: String) : ScreenError() {
+        override val message: String get() = "No method: $reason"
+    }
+
     data class Internal(val reason: String) : ScreenError() {
         override val message: String get() = "Internal error: $reason"
     }
@@ -74,6 +79,7 @@ sealed class ScreenError {
             is HookeException.Unstable -> Unstable(e.step.toLong(), e.time, e.suggestedDt)
             is HookeException.InvalidConfig -> InvalidConfig(e.reason)
             is HookeException.GpuUnavailable -> GpuUnavailable(e.reason)
+            is HookeException.NoMethod -> NoMethod(e.reason)
             is HookeException.Internal -> Internal(e.reason)
         }
     }
@@ -117,6 +123,11 @@ data class ScreenState(
     val timing: TimingSnapshot? = null,
     /** Paused because the app left the screen (resumes when it comes back). */
     val pausedForBackground: Boolean = false,
+    /**
+     * The method table's choice the scene runs (opened with it, or the goal picked since), with
+     * its published errors; null once the integrator, its settings or dt are changed by hand.
+     */
+    val method: MethodChoice? = null,
 ) {
     fun can(action: Action): Boolean = Transitions.next(phase, action, error, before) != null
 

@@ -1,6 +1,7 @@
 package dev.hooke.core
 
 import dev.hooke.HookeException
+import dev.hooke.MethodChoice
 import dev.hooke.Simulation
 import dev.hooke.StepReport
 import java.nio.ByteBuffer
@@ -13,6 +14,10 @@ import kotlin.math.sqrt
  * simulation's frame time is [FramePacer.SUB_FRAME]; each display frame ([frame]) steps as
  * many sub-frames as the [pacer] allows.
  *
+ * A newly picked model or size opens with the method [methods] names for the selection's goal
+ * (integrator, projective settings and dt; [ScreenState.method] keeps its published errors), and
+ * a newly picked goal swaps that goal's method in, keeping the state.
+ *
  * Confined to one thread (the app's stepping thread): the UI posts each call there, so a long
  * step never blocks it; [state] is an immutable value that any thread may read, and [listener]
  * hears every change. Errors from the library never escape: they become [Phase.FAILED] with a
@@ -24,6 +29,7 @@ class SimulationSession(
     private val nanoTime: () -> Long = System::nanoTime,
     val stats: TimingStats = TimingStats(),
     val pacer: FramePacer = FramePacer(),
+    private val methods: MethodSource = MethodSource.BUILT_IN,
     private val listener: (ScreenState) -> Unit = {},
 ) : AutoCloseable {
     @Volatile
@@ -39,41 +45,60 @@ class SimulationSession(
         private set
 
     init {
-        if (!rebuild(initial) && initial != Selection()) {
+        if (!open(initial) && initial != Selection()) {
             // The first scene could not be built (say a GPU backend that is missing): the
             // default one always can, and the error stays on screen.
             val error = state.error
-            rebuild(Selection())
+            open(Selection())
             if (error != null) fail(error)
         }
     }
 
     /**
-     * Applies the pickers: a new model, resolution or thread count builds a new scene (from
-     * its initial state, [Phase.IDLE]); a new integrator, backend or dt swaps it in place,
-     * keeping the state and the phase. A choice the library refuses leaves the old one in
-     * place and fails with the reason.
+     * Applies the pickers: a new model or resolution builds a new scene (from its initial
+     * state, [Phase.IDLE]) with the method table's choice for the goal, a new thread count
+     * rebuilds the same selection; a new goal swaps its method in, and a new integrator,
+     * projective setting, backend or dt swaps in place, keeping the state and the phase. A
+     * choice the library refuses leaves the old one in place and fails with the reason.
      */
     fun select(selection: Selection) {
         val old = state.selection
         if (selection == old) return
-        if (selection.model != old.model || selection.resolution != old.resolution || selection.threads != old.threads) {
-            rebuild(selection)
+        if (selection.model != old.model || selection.resolution != old.resolution) {
+            open(selection)
             return
+        }
+        if (selection.threads != old.threads) {
+            rebuild(selection, state.method?.takeIf { selection.runs(it) })
+            return
+        }
+        var wanted = selection
+        var method = state.method
+        if (selection.goal != old.goal) {
+            method = methods.lookup(selection.model, selection.resolution, selection.goal)
+            method?.let { wanted = selection.withMethod(it) }
         }
         val sim = simulation ?: return
         try {
-            if (selection.integrator != old.integrator) sim.setIntegrator(selection.integrator)
-            if (selection.backend != old.backend) sim.setBackend(selection.backend)
-            if (selection.dt != old.dt) sim.setDt(selection.dt)
+            // The settings first, so that a swap to projective builds its solver once.
+            if (wanted.projectiveDiffers(old)) sim.setProjective(wanted.scheme, wanted.globalSolve, wanted.iterations, wanted.anderson)
+            if (wanted.integrator != old.integrator) sim.setIntegrator(wanted.integrator)
+            if (wanted.backend != old.backend) sim.setBackend(wanted.backend)
+            if (wanted.dt != old.dt) sim.setDt(wanted.dt)
         } catch (e: HookeException) {
             // Whatever was swapped before the refusal stays swapped: read it back from the library.
             val now = sim.config()
-            update { it.copy(selection = old.copy(integrator = now.integrator, backend = now.backend, dt = now.dt)) }
+            val kept = old.copy(
+                integrator = now.integrator, backend = now.backend, dt = now.dt, scheme = now.scheme,
+                globalSolve = now.globalSolve, iterations = now.iterations, anderson = now.anderson,
+            )
+            update { it.copy(selection = kept, method = it.method?.takeIf { m -> kept.runs(m) }) }
             fail(ScreenError.of(e))
             return
         }
-        update { it.copy(selection = selection, scene = it.scene?.copy(dt = sim.dt())) }
+        update {
+            it.copy(selection = wanted, scene = it.scene?.copy(dt = sim.dt()), method = method?.takeIf { m -> wanted.runs(m) })
+        }
     }
 
     fun start() = go(Action.START)
@@ -111,6 +136,8 @@ class SimulationSession(
         update {
             it.copy(
                 selection = it.selection.copy(dt = error.suggestedDt),
+                // Another dt: the method's published errors no longer describe the run.
+                method = null,
                 phase = next,
                 error = null,
                 timing = null,
@@ -162,7 +189,7 @@ class SimulationSession(
         }
         subFrames += frames
         pacer.record(report.totalMs * report.steps.toDouble(), frames)
-        stats.record(report.forceMs, report.integrateMs, report.totalMs, report.steps.toLong(), nanoTime())
+        stats.record(report.forceMs, report.integrateMs, report.totalMs, report.steps.toLong(), nanoTime(), report.dt)
         update {
             it.copy(
                 timing = stats.snapshot(),
@@ -204,12 +231,26 @@ class SimulationSession(
         }
     }
 
-    /** Builds [selection]'s scene; on failure keeps the old one and fails. Returns whether it was built. */
-    private fun rebuild(selection: Selection): Boolean {
+    /**
+     * Builds a new scene for [selection] with the method the table names for its model, size and
+     * goal; when there is none, or the library refuses it (say projective on gpu-hybrid), with
+     * the selection as picked. On failure keeps the old scene and fails. Returns whether it was built.
+     */
+    private fun open(selection: Selection): Boolean {
+        val method = methods.lookup(selection.model, selection.resolution, selection.goal)
+        if (method != null && rebuild(selection.withMethod(method), method, quiet = true)) return true
+        return rebuild(selection, null)
+    }
+
+    /**
+     * Builds [selection]'s scene, running [method] (or none); on failure keeps the old one and
+     * fails, unless [quiet]. Returns whether it was built.
+     */
+    private fun rebuild(selection: Selection, method: MethodChoice?, quiet: Boolean = false): Boolean {
         val sim = try {
             Simulation(selection.toSceneConfig().copy(frameTime = FramePacer.SUB_FRAME))
         } catch (e: HookeException) {
-            fail(ScreenError.of(e))
+            if (!quiet) fail(ScreenError.of(e))
             return false
         }
         simulation?.close()
@@ -218,7 +259,10 @@ class SimulationSession(
         subFrames = 0
         pacer.reset()
         update {
-            it.copy(selection = selection, phase = Phase.IDLE, error = null, timing = null, scene = sceneInfo(sim), pausedForBackground = false)
+            it.copy(
+                selection = selection, phase = Phase.IDLE, error = null, timing = null, scene = sceneInfo(sim),
+                pausedForBackground = false, method = method,
+            )
         }
         return true
     }

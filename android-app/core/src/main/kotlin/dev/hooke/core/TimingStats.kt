@@ -37,6 +37,12 @@ data class TimingSnapshot(
     val total: Summary,
     /** Steps per second of stepping time: steps / (sum of steps x total ms) over the window. */
     val stepsPerSecond: Double,
+    /**
+     * Simulated seconds per second of stepping time over the window (sum of steps x dt over
+     * sum of steps x total ms): 1 or more keeps up with real time. NaN when a frame's dt was
+     * not recorded.
+     */
+    val realtimeFactor: Double,
     /** Frames per wall-clock second over the window (0 until two frames are seen). */
     val fps: Double,
     /** Steps in the window's frames. */
@@ -65,14 +71,15 @@ class TimingStats(val window: Int = 120, val historySize: Int = 240) {
     private val integrate = Ring(window)
     private val total = Ring(window)
     private val steps = Ring(window)
+    private val simSeconds = Ring(window)
     private val frameNanos = LongRing(window)
     private val history = Ring(historySize)
 
     /**
      * Records one frame: [forceMs], [integrateMs] and [totalMs] per step (means over the frame),
-     * [steps] taken and the wall clock [atNanos] (System.nanoTime) when it ended.
+     * [steps] taken of [dt] s each, and the wall clock [atNanos] (System.nanoTime) when it ended.
      */
-    fun record(forceMs: Double, integrateMs: Double, totalMs: Double, steps: Long, atNanos: Long) {
+    fun record(forceMs: Double, integrateMs: Double, totalMs: Double, steps: Long, atNanos: Long, dt: Double = Double.NaN) {
         require(steps >= 0) { "steps $steps" }
         frameNanos.add(atNanos)
         if (steps == 0L) return
@@ -80,12 +87,13 @@ class TimingStats(val window: Int = 120, val historySize: Int = 240) {
         integrate.add(integrateMs)
         total.add(totalMs)
         this.steps.add(steps.toDouble())
+        simSeconds.add(steps * dt)
         history.add(totalMs)
     }
 
     /** Forgets everything (a new scene, a reset). */
     fun clear() {
-        listOf(force, integrate, total, steps, history).forEach { it.clear() }
+        listOf(force, integrate, total, steps, simSeconds, history).forEach { it.clear() }
         frameNanos.clear()
     }
 
@@ -102,6 +110,7 @@ class TimingStats(val window: Int = 120, val historySize: Int = 240) {
             integrate = Summary.of(integrate.values()),
             total = Summary.of(totals),
             stepsPerSecond = if (stepMs > 0) stepCounts.sum() * 1000.0 / stepMs else 0.0,
+            realtimeFactor = if (stepMs > 0) simSeconds.values().sum() * 1000.0 / stepMs else 0.0,
             fps = if (span > 0) (frames.size - 1) * 1e9 / span else 0.0,
             steps = stepCounts.sum().toLong(),
             frames = frames.size,

@@ -1,9 +1,14 @@
 package dev.hooke.core
 
 import dev.hooke.Backend
+import dev.hooke.GlobalSolve
 import dev.hooke.Integrator
 import dev.hooke.LogLevel
+import dev.hooke.MethodGoal
+import dev.hooke.MethodTable
 import dev.hooke.ModelKind
+import dev.hooke.Scheme
+import dev.hooke.StepReport
 import dev.hooke.initLogging
 import org.junit.Assert.assertArrayEquals
 import org.junit.Assert.assertEquals
@@ -18,6 +23,26 @@ class SimulationSessionTest {
         val BACKENDS: List<BackendOption> by lazy { Backends.probe() }
 
         @BeforeClass @JvmStatic fun logging() = initLogging(LogLevel.ERROR)
+
+        /** A method table in the study's format: two cloth sizes and the small box (no real-time method). */
+        const val METHODS = """
+{ "machine": "fixture machine", "t_end": 1.0,
+  "scenes": [
+    { "model": "cloth", "resolution": "20x20", "nodes": 400,
+      "baseline": { "integrator": "euler", "dt": 0.0003, "rms_error_m": 0.01, "max_error_m": 0.03, "com_error_m": 0.004, "realtime_factor": 9.0 },
+      "accurate": { "integrator": "verlet", "dt": 0.0006, "rms_error_m": 0.012, "max_error_m": 0.04, "com_error_m": 0.005, "realtime_factor": 14.0 },
+      "realtime": { "integrator": "rk4", "dt": 0.001, "rms_error_m": 0.002, "max_error_m": 0.005, "com_error_m": 0.001, "realtime_factor": 3.5 } },
+    { "model": "cloth", "resolution": "50x50", "nodes": 2500,
+      "baseline": { "integrator": "euler", "dt": 0.00012, "rms_error_m": 0.0365, "max_error_m": 0.11, "com_error_m": 0.0087, "realtime_factor": 0.4 },
+      "accurate": { "integrator": "verlet", "dt": 0.0004, "rms_error_m": 0.012, "max_error_m": 0.04, "com_error_m": 0.005, "realtime_factor": 0.9 },
+      "realtime": { "integrator": "projective", "scheme": "bdf2", "global_solve": "multigrid", "iterations": 8, "anderson": true,
+                    "dt": 0.016667, "rms_error_m": 0.05, "max_error_m": 0.2, "com_error_m": 0.01, "realtime_factor": 1.6 } },
+    { "model": "box", "resolution": "small", "nodes": 707,
+      "baseline": { "integrator": "euler", "dt": 0.000242, "rms_error_m": 0.02, "max_error_m": 0.05, "com_error_m": 0.01, "realtime_factor": 0.3 },
+      "accurate": { "integrator": "implicit", "dt": 0.001, "rms_error_m": 0.025, "max_error_m": 0.06, "com_error_m": 0.012, "realtime_factor": 0.8 },
+      "realtime": null }
+  ] }
+"""
     }
 
     /** A clock that moves 1/60 s a frame. */
@@ -26,8 +51,19 @@ class SimulationSessionTest {
         fun tick(): Long { now += 16_666_667; return now }
     }
 
-    private fun session(selection: Selection = Selection(), states: MutableList<ScreenState>? = null, clock: Clock = Clock()) =
-        SimulationSession(selection, BACKENDS, clock::tick, TimingStats(window = 30)) { states?.add(it) }
+    /** A session; with no method table unless [methods] names one, so that scenes keep the picked integrator. */
+    private fun session(
+        selection: Selection = Selection(),
+        states: MutableList<ScreenState>? = null,
+        clock: Clock = Clock(),
+        methods: MethodSource = MethodSource.NONE,
+    ) = SimulationSession(selection, BACKENDS, clock::tick, TimingStats(window = 30), methods = methods) { states?.add(it) }
+
+    /** Frames until one takes a step (projective steps 1/60 s, ten of the session's sub-frames). */
+    private fun SimulationSession.steppingFrame(): StepReport {
+        repeat(20) { frame()?.let { if (it.steps > 0u) return it } ?: throw AssertionError("not running: ${state.error}") }
+        throw AssertionError("no step in 20 frames")
+    }
 
     @Test fun backendsSayWhyTheyAreMissing() {
         assertEquals(Catalog.backends, BACKENDS.map { it.backend })
@@ -224,6 +260,99 @@ class SimulationSessionTest {
             assertTrue("$moved", moved > 50)
             assertEquals(0, s.poke(5.0, 5.0, 5.0, 0.0, 0.0, 0.0))
             assertEquals(0, s.poke(Double.NaN, 0.0, 0.0, 0.0, 0.0, 0.0))
+        }
+    }
+
+    @Test fun projectiveRunsSwapsItsSettingsAndRefusesGpuHybrid() {
+        session(Selection(resolution = "20x20", integrator = Integrator.PROJECTIVE)).use { s ->
+            assertEquals(1.0 / 60, s.state.scene!!.dt, 1e-8) // auto dt: one display frame
+            s.start()
+            val r = s.steppingFrame()
+            assertEquals(10u, r.iterations)
+            assertTrue("$r", r.realtimeFactor > 0)
+            val t = s.state.timing!!
+            assertTrue("$t", t.realtimeFactor > 0 && t.realtimeFactor.isFinite())
+            // New settings swap in place, keeping the state.
+            val before = s.simulation!!.positionsBytes()
+            s.select(s.state.selection.copy(scheme = Scheme.MIDPOINT, iterations = 5u, globalSolve = GlobalSolve.CHEBYSHEV))
+            assertEquals(Phase.RUNNING, s.state.phase)
+            assertArrayEquals(before, s.simulation!!.positionsBytes())
+            assertEquals(Scheme.MIDPOINT, s.simulation!!.config().scheme)
+            assertEquals(5u, s.steppingFrame().iterations)
+            // gpu-hybrid cannot run projective: refused by name (GPU unavailable without an adapter).
+            s.select(s.state.selection.copy(backend = Backend.GPU_HYBRID))
+            assertEquals(Phase.FAILED, s.state.phase)
+            val e = s.state.error!!
+            assertTrue("$e", (e is ScreenError.InvalidConfig && e.reason.contains("gpu-hybrid")) || e is ScreenError.GpuUnavailable)
+            assertEquals(Backend.SERIAL, s.state.selection.backend)
+            assertEquals(Integrator.PROJECTIVE, s.simulation!!.config().integrator)
+            s.dismiss()
+            // Back to an explicit integrator, keeping the state.
+            val kept = s.simulation!!.positionsBytes()
+            s.select(s.state.selection.copy(integrator = Integrator.VERLET))
+            assertArrayEquals(kept, s.simulation!!.positionsBytes())
+            s.start()
+            assertEquals(0u, s.steppingFrame().iterations)
+        }
+    }
+
+    @Test fun aNewModelOrSizeOpensWithTheTablesMethodForTheGoal() {
+        val table = MethodTable.fromJson(METHODS)
+        val realtime = table.recommended(ModelKind.CLOTH, "50x50", MethodGoal.REAL_TIME)
+        session(Selection(goal = MethodGoal.REAL_TIME), methods = MethodSource.of(table)).use { s ->
+            // The first scene opens with the table's real-time method for cloth 50x50.
+            val sel = s.state.selection
+            assertEquals(Integrator.PROJECTIVE, sel.integrator)
+            assertEquals(GlobalSolve.MULTIGRID, sel.globalSolve)
+            assertEquals(8u, sel.iterations)
+            assertEquals(0.016667, sel.dt!!, 0.0)
+            assertEquals(realtime, s.state.method)
+            assertEquals(GlobalSolve.MULTIGRID, s.simulation!!.config().globalSolve)
+            s.start()
+            val r = s.steppingFrame()
+            assertTrue("$r", r.iterations == 8u && r.linearIterations > 0u && r.realtimeFactor > 0)
+            // Another goal swaps its method in, keeping the state and the phase.
+            val before = s.simulation!!.positionsBytes()
+            s.select(s.state.selection.copy(goal = MethodGoal.ACCURATE))
+            assertEquals(Phase.RUNNING, s.state.phase)
+            assertArrayEquals(before, s.simulation!!.positionsBytes())
+            assertEquals(Integrator.VERLET, s.simulation!!.config().integrator)
+            assertEquals(0.0004, s.state.selection.dt!!, 0.0)
+            assertEquals(Integrator.VERLET, s.state.method!!.integrator)
+            // Picked by hand: the published errors no longer describe the run.
+            s.select(s.state.selection.copy(integrator = Integrator.RK4))
+            assertNull(s.state.method)
+            // A new model opens with its method (the small box, exact) ...
+            s.select(s.state.selection.withModel(ModelKind.BOX))
+            assertEquals(Phase.IDLE, s.state.phase)
+            assertEquals(Integrator.IMPLICIT, s.state.selection.integrator)
+            assertTrue(s.state.method!!.exactSize)
+            // ... and a size the table lacks with the nearest one's.
+            s.select(s.state.selection.copy(resolution = "large"))
+            assertEquals("large", s.state.selection.resolution)
+            assertTrue(s.state.scene!!.nodes > 2000)
+            assertEquals("small", s.state.method!!.resolution)
+            assertTrue(!s.state.method!!.exactSize)
+            // No box method runs in real time: the faster one, marked as not meeting the goal.
+            s.select(s.state.selection.copy(goal = MethodGoal.REAL_TIME))
+            assertTrue(!s.state.method!!.goalMet)
+            // A model the table lacks keeps the picked integrator, with no method shown.
+            s.select(s.state.selection.withModel(ModelKind.TORUS))
+            assertNull(s.state.method)
+            assertEquals(Integrator.IMPLICIT, s.simulation!!.config().integrator)
+            assertEquals(Phase.IDLE, s.state.phase)
+        }
+    }
+
+    @Test fun aMethodTheLibraryRefusesOpensTheSceneAsPicked() {
+        // A step so small that a frame would take millions: the library refuses it.
+        val table = MethodTable.fromJson(METHODS.replace("\"dt\": 0.016667", "\"dt\": 1e-9"))
+        session(Selection(goal = MethodGoal.REAL_TIME), methods = MethodSource.of(table)).use { s ->
+            assertEquals(Phase.IDLE, s.state.phase)
+            assertNull(s.state.error)
+            assertNull(s.state.method)
+            assertEquals(Selection(goal = MethodGoal.REAL_TIME), s.state.selection)
+            assertEquals(Integrator.EULER, s.simulation!!.config().integrator)
         }
     }
 }

@@ -1,7 +1,13 @@
 package dev.hooke.core
 
+import dev.hooke.GlobalSolve
+import dev.hooke.Integrator
+import dev.hooke.MethodChoice
+import dev.hooke.MethodGoal
+import dev.hooke.Scheme
 import org.junit.Assert.assertEquals
 import org.junit.Assert.assertNull
+import org.junit.Assert.assertTrue
 import org.junit.Test
 
 class TimingStatsTest {
@@ -68,6 +74,19 @@ class TimingStatsTest {
         assertNull(stats.snapshot())
     }
 
+    @Test fun theRealtimeFactorIsSimulatedTimeOverSteppingTime() {
+        val stats = TimingStats(window = 10)
+        // 2 steps of 1/60 s at 4 ms, a frame with no step, 1 step of 1/60 s at 12 ms:
+        // 3/60 s simulated in 20 ms of stepping.
+        stats.record(1.0, 1.0, 4.0, 2, 0, dt = 1.0 / 60)
+        stats.record(0.0, 0.0, 0.0, 0, 10 * ms, dt = 1.0 / 60)
+        stats.record(1.0, 1.0, 12.0, 1, 20 * ms, dt = 1.0 / 60)
+        assertEquals(2.5, stats.snapshot()!!.realtimeFactor, 1e-12)
+        // A frame recorded without its dt leaves the factor unknown, not wrong.
+        stats.record(1.0, 1.0, 12.0, 1, 30 * ms)
+        assertTrue(stats.snapshot()!!.realtimeFactor.isNaN())
+    }
+
     @Test fun oneFrameHasNoFpsYet() {
         val stats = TimingStats()
         stats.record(0.25, 0.125, 0.5, 4, 123)
@@ -98,5 +117,34 @@ class TimingFormatTest {
             "per step: 14,502 springs · 2,498 nodes · 0 floor tests · 0/1 asleep",
             TimingFormat.work(Work(springs = 14502, nodes = 2498, floorTests = 0, sleeping = 0, bodies = 1)),
         )
+        assertEquals("0.97x real time", TimingFormat.realtime(0.9712))
+        assertEquals("14x real time", TimingFormat.realtime(14.4))
+        assertEquals("– real time", TimingFormat.realtime(Double.NaN))
+        assertEquals("3.7 cm", TimingFormat.length(0.0365))
+        assertEquals("0.42 mm", TimingFormat.length(4.2e-4))
+        assertEquals("2.0e-06 m", TimingFormat.length(2e-6))
+    }
+
+    @Test fun methodLines() {
+        val projective = MethodChoice(
+            integrator = Integrator.PROJECTIVE, scheme = Scheme.BDF2, globalSolve = null, iterations = 8u, anderson = true,
+            dt = 1.0 / 60, rmsErrorM = 0.0365, maxErrorM = 0.11, comErrorM = 0.0087, realtimeFactor = 1.6,
+            machine = "pixel 8", tEnd = 1.0, resolution = "50x50", nodes = 2500uL, exactSize = true, goalMet = true,
+        )
+        assertEquals("projective bdf2 x8", TimingFormat.method(projective))
+        assertEquals(
+            "real time: projective bdf2 x8 · RMS error 3.7 cm at 1 s (1.60x real time on pixel 8)",
+            TimingFormat.published(projective, MethodGoal.REAL_TIME),
+        )
+        val euler = projective.copy(
+            integrator = Integrator.EULER, scheme = null, iterations = null, anderson = null, machine = null, tEnd = 0.5,
+            realtimeFactor = 0.4, exactSize = false, resolution = "20x20", goalMet = false,
+        )
+        assertEquals("euler", TimingFormat.method(euler))
+        assertEquals(
+            "accurate: euler · RMS error 3.7 cm at 0.50 s (0.40x real time) · measured at 20x20 · none met the goal",
+            TimingFormat.published(euler, MethodGoal.ACCURATE),
+        )
+        assertEquals("projective multigrid", TimingFormat.method(projective.copy(scheme = null, iterations = null, globalSolve = GlobalSolve.MULTIGRID)))
     }
 }
