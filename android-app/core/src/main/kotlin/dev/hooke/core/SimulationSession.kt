@@ -77,6 +77,10 @@ class SimulationSession(
         if (selection.goal != old.goal) {
             method = methods.lookup(selection.model, selection.resolution, selection.goal)
             method?.let { wanted = selection.withMethod(it) }
+        } else if (method != null && wanted.dt == method.dt && !wanted.runs(method)) {
+            // Another integrator or setting by hand: the method's dt belongs to its integrator,
+            // so the step goes back to the automatic one.
+            wanted = wanted.copy(dt = null)
         }
         val sim = simulation ?: return
         try {

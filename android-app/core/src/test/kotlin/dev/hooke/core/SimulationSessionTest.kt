@@ -322,6 +322,9 @@ class SimulationSessionTest {
             // Picked by hand: the published errors no longer describe the run.
             s.select(s.state.selection.copy(integrator = Integrator.RK4))
             assertNull(s.state.method)
+            // ... and the method's dt, which belongs to its integrator, goes back to auto.
+            assertNull(s.state.selection.dt)
+            assertNull(s.simulation!!.config().dt)
             // A new model opens with its method (the small box, exact) ...
             s.select(s.state.selection.withModel(ModelKind.BOX))
             assertEquals(Phase.IDLE, s.state.phase)

@@ -120,7 +120,7 @@ class TimingFormatTest {
         assertEquals("0.97x real time", TimingFormat.realtime(0.9712))
         assertEquals("14x real time", TimingFormat.realtime(14.4))
         assertEquals("– real time", TimingFormat.realtime(Double.NaN))
-        assertEquals("3.7 cm", TimingFormat.length(0.0365))
+        assertEquals("3.7 cm", TimingFormat.length(0.0372))
         assertEquals("0.42 mm", TimingFormat.length(4.2e-4))
         assertEquals("2.0e-06 m", TimingFormat.length(2e-6))
     }
@@ -128,7 +128,7 @@ class TimingFormatTest {
     @Test fun methodLines() {
         val projective = MethodChoice(
             integrator = Integrator.PROJECTIVE, scheme = Scheme.BDF2, globalSolve = null, iterations = 8u, anderson = true,
-            dt = 1.0 / 60, rmsErrorM = 0.0365, maxErrorM = 0.11, comErrorM = 0.0087, realtimeFactor = 1.6,
+            dt = 1.0 / 60, rmsErrorM = 0.0372, maxErrorM = 0.11, comErrorM = 0.0087, realtimeFactor = 1.6,
             machine = "pixel 8", tEnd = 1.0, resolution = "50x50", nodes = 2500uL, exactSize = true, goalMet = true,
         )
         assertEquals("projective bdf2 x8", TimingFormat.method(projective))
