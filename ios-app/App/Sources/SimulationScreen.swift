@@ -98,8 +98,17 @@ struct Controls: View {
                 }
                 .accessibilityIdentifier("picker.integrator")
                 BackendMenu(state: state)
+                Picker("Goal", selection: Binding(get: { s.goal }, set: {
+                    var n = s
+                    n.goal = $0
+                    model.select(n)
+                })) {
+                    ForEach(MethodGoal.all, id: \.self) { Text($0.label).tag($0) }
+                }
+                .accessibilityIdentifier("picker.goal")
             }
             .pickerStyle(.menu)
+            if s.integrator == .projective { ProjectivePickers(selection: s) }
             HStack {
                 Button {
                     model.start()
@@ -128,6 +137,36 @@ struct Controls: View {
         }
         .padding(10)
         .background(.regularMaterial, in: RoundedRectangle(cornerRadius: 12))
+    }
+}
+
+/// Projective dynamics' scheme and iterations per step ("default": the library's).
+struct ProjectivePickers: View {
+    @EnvironmentObject var model: SimulationModel
+    var selection: Selection
+
+    var body: some View {
+        HStack {
+            Picker("Scheme", selection: Binding(get: { selection.scheme }, set: {
+                var n = selection
+                n.scheme = $0
+                model.select(n)
+            })) {
+                Text("default").tag(Scheme?.none)
+                ForEach(Scheme.all, id: \.self) { Text($0.name).tag(Scheme?.some($0)) }
+            }
+            .accessibilityIdentifier("picker.scheme")
+            Picker("Iterations", selection: Binding(get: { selection.iterations }, set: {
+                var n = selection
+                n.iterations = $0
+                model.select(n)
+            })) {
+                Text("default").tag(UInt32?.none)
+                ForEach(projectiveIterationChoices, id: \.self) { Text("\($0)").tag(UInt32?.some($0)) }
+            }
+            .accessibilityIdentifier("picker.iterations")
+        }
+        .pickerStyle(.menu)
     }
 }
 
@@ -198,6 +237,12 @@ struct TimingOverlay: View {
                 Text("FPS \(Format.fps(statistics.fps))")
                     .accessibilityIdentifier("overlay.fps")
                 if let r = statistics.renderMs { Text("draw \(Format.ms(r.mean)) ms") }
+            }
+            Text(Format.realtime(statistics.realtimeFactor))
+                .accessibilityIdentifier("overlay.realtime")
+            if let m = state.method {
+                Text(Format.published(m, goal: state.selection.goal))
+                    .accessibilityIdentifier("overlay.method")
             }
             if let report = lastReport {
                 Text(Format.work(report)).accessibilityIdentifier("overlay.work")

@@ -45,6 +45,7 @@ public func describe(_ error: Error) -> String {
     case let .Unstable(step, time, suggestedDt):
         return "Unstable at step \(step) (t = \(Format.seconds(time))); try dt ≤ \(Format.seconds(suggestedDt))"
     case let .GpuUnavailable(reason): return "GPU unavailable: \(reason)"
+    case let .NoMethod(reason): return "No method: \(reason)"
     case let .Internal(reason): return "Internal error: \(reason)"
     }
 }

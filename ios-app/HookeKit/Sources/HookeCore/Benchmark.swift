@@ -300,7 +300,7 @@ extension Integrator {
         case .euler: "semi_euler"
         case .midpoint: "midpoint"
         case .rk4: "rk4"
-        case .verlet, .implicit: nil
+        case .verlet, .implicit, .projective: nil
         }
     }
 }

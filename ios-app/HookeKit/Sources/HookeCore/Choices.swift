@@ -45,7 +45,7 @@ extension ModelKind {
 
 extension Integrator {
     /// Every integrator, in picker order.
-    public static let all: [Integrator] = [.euler, .midpoint, .rk4, .verlet, .implicit]
+    public static let all: [Integrator] = [.euler, .midpoint, .rk4, .verlet, .implicit, .projective]
 
     /// The CLI's name ("euler" is semi-implicit Euler).
     public var name: String {
@@ -55,6 +55,7 @@ extension Integrator {
         case .rk4: "rk4"
         case .verlet: "verlet"
         case .implicit: "implicit"
+        case .projective: "projective"
         }
     }
 
@@ -66,6 +67,7 @@ extension Integrator {
         case .rk4: "RK4"
         case .verlet: "velocity Verlet"
         case .implicit: "implicit Euler"
+        case .projective: "projective dynamics"
         }
     }
 
@@ -74,6 +76,52 @@ extension Integrator {
         self = i
     }
 }
+
+extension Scheme {
+    /// Every scheme, in picker order.
+    public static let all: [Scheme] = [.backwardEuler, .bdf2, .midpoint]
+
+    /// The CLI's name ("backward-euler", "bdf2", "midpoint").
+    public var name: String {
+        switch self {
+        case .backwardEuler: "backward-euler"
+        case .bdf2: "bdf2"
+        case .midpoint: "midpoint"
+        }
+    }
+}
+
+extension GlobalSolve {
+    /// The CLI's name ("direct", "chebyshev", "multigrid").
+    public var name: String {
+        switch self {
+        case .direct: "direct"
+        case .chebyshev: "chebyshev"
+        case .multigrid: "multigrid"
+        }
+    }
+
+    /// The solves `model` can use: multigrid needs the cloth's regular grid.
+    public static func all(for model: ModelKind) -> [GlobalSolve] {
+        model == .cloth ? [.direct, .chebyshev, .multigrid] : [.direct, .chebyshev]
+    }
+}
+
+extension MethodGoal {
+    /// Every goal, in picker order.
+    public static let all: [MethodGoal] = [.accurate, .realTime]
+
+    /// The picker's label.
+    public var label: String {
+        switch self {
+        case .accurate: "Accurate"
+        case .realTime: "Real time"
+        }
+    }
+}
+
+/// Local/global iterations per projective step offered by the picker.
+public let projectiveIterationChoices: [UInt32] = [1, 2, 5, 10, 20, 50]
 
 extension Backend {
     /// Every backend, CPU ones first.
@@ -104,15 +152,29 @@ public struct Selection: Equatable, Hashable, Sendable, CustomStringConvertible 
     public var resolution: String
     public var integrator: Integrator
     public var backend: Backend
+    /// Projective dynamics' settings; nil: the library's default.
+    public var scheme: Scheme?
+    public var globalSolve: GlobalSolve?
+    public var iterations: UInt32?
+    public var anderson: Bool?
+    /// What a newly picked model or size opens with: the method table's choice for this goal.
+    public var goal: MethodGoal
 
     /// Cloth 50x50, semi-implicit Euler, threads: the paper's first row on the parallel CPU backend.
     public static let standard = Selection(model: .cloth, resolution: "50x50", integrator: .euler, backend: .threads)
 
-    public init(model: ModelKind, resolution: String, integrator: Integrator, backend: Backend) {
+    public init(model: ModelKind, resolution: String, integrator: Integrator, backend: Backend,
+                scheme: Scheme? = nil, globalSolve: GlobalSolve? = nil, iterations: UInt32? = nil,
+                anderson: Bool? = nil, goal: MethodGoal = .realTime) {
         self.model = model
         self.resolution = resolution
         self.integrator = integrator
         self.backend = backend
+        self.scheme = scheme
+        self.globalSolve = globalSolve
+        self.iterations = iterations
+        self.anderson = anderson
+        self.goal = goal
     }
 
     /// The selection named by launch arguments `-hooke.model NAME -hooke.resolution R
@@ -154,17 +216,41 @@ public struct Selection: Equatable, Hashable, Sendable, CustomStringConvertible 
         }
     }
 
-    /// The selection with another model, keeping the resolution only when the new model offers it.
+    /// The selection with another model, keeping the resolution only when the new model
+    /// offers it (and a multigrid solve only for the cloth).
     public func with(model: ModelKind) -> Selection {
         var s = self
         s.model = model
         if !model.resolutions.contains(resolution) { s.resolution = model.defaultResolution }
+        if let solve = globalSolve, !GlobalSolve.all(for: model).contains(solve) { s.globalSolve = nil }
         return s
+    }
+
+    /// This selection running `choice`'s integrator and projective settings (its dt is the
+    /// session's to apply).
+    public func with(method choice: MethodChoice) -> Selection {
+        var s = self
+        s.integrator = choice.integrator
+        s.scheme = choice.scheme
+        s.globalSolve = choice.globalSolve
+        s.iterations = choice.iterations
+        s.anderson = choice.anderson
+        return s
+    }
+
+    /// Whether this selection at `dt` runs `choice` as published (so its errors describe it).
+    public func runs(_ choice: MethodChoice, dt: Double?) -> Bool { with(method: choice) == self && dt == choice.dt }
+
+    /// Whether the two differ in projective dynamics' settings.
+    public func projectiveDiffers(from other: Selection) -> Bool {
+        scheme != other.scheme || globalSolve != other.globalSolve || iterations != other.iterations
+            || anderson != other.anderson
     }
 
     /// The FFI config: this selection with the scene's defaults; `dt` nil is the auto step.
     public func config(dt: Double? = nil) -> SceneConfig {
-        SceneConfig(model: model, resolution: resolution, integrator: integrator, backend: backend, dt: dt)
+        SceneConfig(model: model, resolution: resolution, integrator: integrator, backend: backend, dt: dt,
+                    scheme: scheme, globalSolve: globalSolve, iterations: iterations, anderson: anderson)
     }
 
     public var description: String { "\(model.name) \(resolution), \(integrator.name), \(backend.name)" }

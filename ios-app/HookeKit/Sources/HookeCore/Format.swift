@@ -38,6 +38,39 @@ public enum Format {
         return v >= 10 ? String(format: "%.0f×", v) : String(format: "%.1f×", v)
     }
 
+    /// Simulated seconds per second of stepping: "0.97x real time", "14x real time"; "–" for none.
+    public static func realtime(_ factor: Double?) -> String {
+        guard let f = factor, f.isFinite else { return "– real time" }
+        return f < 10 ? String(format: "%.2fx real time", f) : String(format: "%.0fx real time", f)
+    }
+
+    /// A length in metres as cm, mm or m, whichever reads best: "3.7 cm", "0.42 mm", "2.0e-06 m".
+    public static func length(_ m: Double) -> String {
+        guard m.isFinite else { return "–" }
+        if m >= 0.01 { return String(format: "%.1f cm", m * 100) }
+        if m >= 1e-4 { return String(format: "%.2f mm", m * 1000) }
+        return String(format: "%.1e m", m)
+    }
+
+    /// A method as the pickers name it: "euler", "projective bdf2 multigrid x8" (defaults left out).
+    public static func method(_ c: MethodChoice) -> String {
+        guard c.integrator == .projective else { return c.integrator.name }
+        return (["projective", c.scheme?.name, c.globalSolve?.name, c.iterations.map { "x\($0)" }] as [String?])
+            .compactMap { $0 }.joined(separator: " ")
+    }
+
+    /// The applied method and its published error, e.g. "real time: projective bdf2 x8 · RMS
+    /// error 5.0 cm at 1 s (1.60x real time on pixel 8)", with the size it was measured at when
+    /// that is not the scene's, and a note when the table had no method meeting the goal.
+    public static func published(_ c: MethodChoice, goal: MethodGoal) -> String {
+        let at = c.tEnd.map { $0 == $0.rounded() ? String(format: " at %.0f s", $0) : String(format: " at %.2f s", $0) } ?? ""
+        let machine = c.machine.map { " on \($0)" } ?? ""
+        let size = c.exactSize ? "" : " · measured at \(c.resolution)"
+        let unmet = c.goalMet ? "" : " · none met the goal"
+        return "\(goal.label.lowercased()): \(method(c)) · RMS error \(length(c.rmsErrorM))\(at) "
+            + "(\(realtime(c.realtimeFactor))\(machine))\(size)\(unmet)"
+    }
+
     /// The work line of a step report: springs, nodes and floor tests per step, and the
     /// bodies asleep (what the scene skips shows here).
     public static func work(_ r: StepReport) -> String {

@@ -8,6 +8,8 @@ public enum ScreenError: Equatable, Sendable, CustomStringConvertible {
     case unstable(step: UInt64, time: Double, suggestedDt: Double)
     case gpuUnavailable(reason: String)
     case invalidConfig(reason: String)
+    /// The method table had no answer (the screen keeps the picked integrator instead).
+    case noMethod(reason: String)
     case `internal`(reason: String)
 
     public init(_ error: Error) {
@@ -15,6 +17,7 @@ public enum ScreenError: Equatable, Sendable, CustomStringConvertible {
         case let .Unstable(step, time, suggestedDt)?: self = .unstable(step: step, time: time, suggestedDt: suggestedDt)
         case let .GpuUnavailable(reason)?: self = .gpuUnavailable(reason: reason)
         case let .InvalidConfig(reason)?: self = .invalidConfig(reason: reason)
+        case let .NoMethod(reason)?: self = .noMethod(reason: reason)
         case let .Internal(reason)?: self = .internal(reason: reason)
         case nil: self = .internal(reason: "\(error)")
         }
@@ -32,6 +35,7 @@ public enum ScreenError: Equatable, Sendable, CustomStringConvertible {
             "Unstable at step \(step) (t = \(Format.seconds(time))). Suggested dt: \(Format.seconds(dt))"
         case let .gpuUnavailable(reason): "GPU unavailable: \(reason)"
         case let .invalidConfig(reason): "Invalid configuration: \(reason)"
+        case let .noMethod(reason): "No method: \(reason)"
         case let .internal(reason): "Internal error: \(reason)"
         }
     }
@@ -65,6 +69,9 @@ public struct ScreenState: Equatable, Sendable {
     public internal(set) var notice: String?
     /// Paused by going to the background (so coming back resumes).
     public internal(set) var pausedByBackground = false
+    /// The method table's choice the simulation runs (opened with it, or the goal picked since),
+    /// with its published errors; nil once the integrator, its settings or dt are changed by hand.
+    public internal(set) var method: MethodChoice?
 
     public init(selection: Selection, backends: [BackendOption]) {
         self.selection = selection

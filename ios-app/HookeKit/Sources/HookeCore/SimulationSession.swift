@@ -1,6 +1,8 @@
 // The simulation screen's logic: owns the `Simulation`, applies the user's actions, steps
-// one display frame per tick and keeps the timing statistics. Thread-safe (one lock), so the
-// app steps it on its own thread while the main actor sends actions and reads snapshots.
+// one display frame per tick and keeps the timing statistics. A newly picked model or size
+// opens with the method table's choice for the selection's goal, and a newly picked goal swaps
+// its method in. Thread-safe (one lock), so the app steps it on its own thread while the main
+// actor sends actions and reads snapshots.
 import Foundation
 import Hooke
 
@@ -15,6 +17,7 @@ public struct SessionSnapshot: Equatable, Sendable {
 public final class SimulationSession: @unchecked Sendable {
     private let lock = NSLock()
     // Everything below is guarded by `lock`.
+    private let methods: MethodSource
     private var simulation: Simulation?
     private var state: ScreenState
     private var statistics: TimingStatistics
@@ -25,11 +28,12 @@ public final class SimulationSession: @unchecked Sendable {
     /// tick whose step an action overtook is dropped.
     private var generation: UInt64 = 0
 
-    /// A session on `selection` (built at once; a failure shows as the `failed` phase).
-    /// `backends` defaults to asking the library; a selection naming an unavailable backend
-    /// falls back to `threads` (or `serial`) with a notice.
+    /// A session on `selection` (built at once, with the method `methods` names for it; a
+    /// failure shows as the `failed` phase). `backends` defaults to asking the library; a
+    /// selection naming an unavailable backend falls back to `threads` (or `serial`) with a notice.
     public init(selection: Selection = .standard, backends: [BackendOption] = BackendOption.probe(),
-                statisticsWindow: Int = 120) {
+                statisticsWindow: Int = 120, methods: MethodSource = .builtIn) {
+        self.methods = methods
         var s = selection
         var notice: String?
         if let o = backends.first(where: { $0.backend == s.backend }), let why = o.unavailableReason {
@@ -55,9 +59,10 @@ public final class SimulationSession: @unchecked Sendable {
 
     // MARK: actions (each returns the new snapshot)
 
-    /// Changes the selection: a new model or resolution builds a new simulation (a running
-    /// screen keeps running), a new integrator or backend is hot-swapped keeping the state.
-    /// An unavailable backend is refused with its reason as the notice.
+    /// Changes the selection: a new model or resolution builds a new simulation with the method
+    /// table's choice for the goal (a running screen keeps running); a new goal swaps its
+    /// method in, and a new integrator, projective setting or backend is hot-swapped, keeping
+    /// the state. An unavailable backend is refused with its reason as the notice.
     @discardableResult
     public func select(_ wanted: Selection) -> SessionSnapshot {
         changed {
@@ -75,11 +80,52 @@ public final class SimulationSession: @unchecked Sendable {
                 return snapshotUnlocked()
             }
             guard let sim = simulation else { return snapshotUnlocked() }
+            var wanted = wanted
+            var method: MethodChoice?
+            if wanted.goal != old.goal {
+                state.selection.goal = wanted.goal
+                method = methods.lookup(wanted.model, wanted.resolution, wanted.goal)
+                if let m = method { wanted = wanted.with(method: m) }
+                state.method = nil
+            }
+            // The settings first, so that a swap to projective builds its solver once.
+            if wanted.projectiveDiffers(from: old) {
+                do {
+                    try sim.setProjective(scheme: wanted.scheme, globalSolve: wanted.globalSolve,
+                                          iterations: wanted.iterations, anderson: wanted.anderson)
+                    state.selection.scheme = wanted.scheme
+                    state.selection.globalSolve = wanted.globalSolve
+                    state.selection.iterations = wanted.iterations
+                    state.selection.anderson = wanted.anderson
+                    if wanted.integrator == .projective { statistics.clear() }
+                } catch {
+                    state.notice = describe(error)
+                    method = nil
+                }
+            }
             if wanted.integrator != old.integrator {
                 do {
                     try sim.setIntegrator(integrator: wanted.integrator)
                     state.selection.integrator = wanted.integrator
                     statistics.clear()
+                } catch {
+                    state.notice = describe(error)
+                    method = nil
+                }
+            }
+            if let m = method {
+                do {
+                    try sim.setDt(dt: m.dt)
+                    userDt = m.dt
+                    state.method = m
+                } catch {
+                    state.notice = describe(error)
+                }
+            } else if let applied = state.method, userDt == applied.dt, !state.selection.runs(applied, dt: userDt) {
+                // The method's dt belongs to its integrator: back to the automatic one.
+                do {
+                    try sim.setDt(dt: nil)
+                    userDt = nil
                 } catch {
                     state.notice = describe(error)
                 }
@@ -239,26 +285,48 @@ public final class SimulationSession: @unchecked Sendable {
         SessionSnapshot(state: state, statistics: statistics, lastReport: lastReport)
     }
 
-    /// Builds the simulation for the selection (with the user's dt, if one was applied to
-    /// the same model); a failure leaves none and the `failed` phase.
+    /// Builds the simulation for the selection with the method the table names for its model,
+    /// size and goal (and that method's dt); when there is none, or the library refuses it (say
+    /// projective on gpu-hybrid), as picked at the auto dt. A failure leaves none and the
+    /// `failed` phase.
     private func rebuild() {
+        let picked = state.selection
+        if let m = methods.lookup(picked.model, picked.resolution, picked.goal),
+           build(picked.with(method: m), dt: m.dt, method: m, failing: false) {
+            return
+        }
+        build(picked, dt: nil, method: nil, failing: true)
+    }
+
+    /// Builds `selection` at `dt` running `method`; on failure leaves no simulation and, when
+    /// `failing`, the `failed` phase. Returns whether it was built.
+    @discardableResult
+    private func build(_ selection: Selection, dt: Double?, method: MethodChoice?, failing: Bool) -> Bool {
         simulation = nil
         statistics.clear()
         lastReport = nil
-        userDt = nil
         do {
-            let sim = try Simulation(config: state.selection.config())
+            let sim = try Simulation(config: selection.config(dt: dt))
             sim.setReportEnergy(on: false)
             simulation = sim
+            state.selection = selection
+            userDt = dt
+            state.method = method
             state.phase = .idle
             state.nodes = sim.nodeCount()
             state.springs = sim.springCount()
+            refreshDt()
+            return true
         } catch {
+            guard failing else { return false }
+            userDt = nil
+            state.method = nil
             state.phase = .failed(ScreenError(error))
             state.nodes = 0
             state.springs = 0
+            refreshDt()
+            return false
         }
-        refreshDt()
     }
 
     private func resetUnlocked() {
@@ -276,8 +344,11 @@ public final class SimulationSession: @unchecked Sendable {
         refreshDt()
     }
 
+    /// After every change: the time step shown, and the method only while the simulation
+    /// still runs it as published.
     private func refreshDt() {
         state.dt = simulation?.dt()
         state.dtIsAuto = userDt == nil
+        if let m = state.method, !state.selection.runs(m, dt: userDt) { state.method = nil }
     }
 }

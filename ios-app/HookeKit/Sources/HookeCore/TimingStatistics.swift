@@ -103,21 +103,24 @@ public struct TimingSample: Equatable, Sendable {
     public var integrateMs: Double
     public var totalMs: Double
     public var stepsPerSecond: Double
+    /// The time step, s (nil when not known: the real-time factor is then unknown too).
+    public var dt: Double?
     public var renderMs: Double?
 
     public init(steps: UInt32, forceMs: Double, integrateMs: Double, totalMs: Double, stepsPerSecond: Double,
-                renderMs: Double? = nil) {
+                dt: Double? = nil, renderMs: Double? = nil) {
         self.steps = steps
         self.forceMs = forceMs
         self.integrateMs = integrateMs
         self.totalMs = totalMs
         self.stepsPerSecond = stepsPerSecond
+        self.dt = dt
         self.renderMs = renderMs
     }
 
     public init(_ report: StepReport, renderMs: Double? = nil) {
         self.init(steps: report.steps, forceMs: report.forceMs, integrateMs: report.integrateMs,
-                  totalMs: report.totalMs, stepsPerSecond: report.stepsPerSecond, renderMs: renderMs)
+                  totalMs: report.totalMs, stepsPerSecond: report.stepsPerSecond, dt: report.dt, renderMs: renderMs)
     }
 }
 
@@ -128,6 +131,9 @@ public struct TimingStatistics: Equatable, Sendable {
     private var integrate: RollingWindow
     private var total: RollingWindow
     private var stepRate: RollingWindow
+    /// Per frame: simulated seconds (steps x dt; NaN when dt is not known) and seconds of stepping.
+    private var simulated: RollingWindow
+    private var stepping: RollingWindow
     private var render: RollingWindow
     private var frames: FrameRateMeter
     /// Steps taken since the last clear.
@@ -140,6 +146,8 @@ public struct TimingStatistics: Equatable, Sendable {
         integrate = RollingWindow(capacity: window)
         total = RollingWindow(capacity: window)
         stepRate = RollingWindow(capacity: window)
+        simulated = RollingWindow(capacity: window)
+        stepping = RollingWindow(capacity: window)
         render = RollingWindow(capacity: window)
         frames = FrameRateMeter(window: window)
     }
@@ -155,6 +163,8 @@ public struct TimingStatistics: Equatable, Sendable {
         integrate.append(sample.integrateMs)
         total.append(sample.totalMs)
         stepRate.append(sample.stepsPerSecond)
+        simulated.append(Double(sample.steps) * (sample.dt ?? .nan))
+        stepping.append(Double(sample.steps) * sample.totalMs / 1000)
     }
 
     public mutating func clear() {
@@ -162,6 +172,8 @@ public struct TimingStatistics: Equatable, Sendable {
         integrate.removeAll()
         total.removeAll()
         stepRate.removeAll()
+        simulated.removeAll()
+        stepping.removeAll()
         render.removeAll()
         frames.removeAll()
         steps = 0
@@ -173,6 +185,14 @@ public struct TimingStatistics: Equatable, Sendable {
     public var stepsPerSecond: WindowSummary? { stepRate.summary }
     public var renderMs: WindowSummary? { render.summary }
     public var fps: Double? { frames.fps }
+    /// Simulated seconds per second of stepping over the window (1 or more keeps up with real
+    /// time); nil before a step, or when a frame's dt was not known.
+    public var realtimeFactor: Double? {
+        let sim = simulated.values.reduce(0, +)
+        let wall = stepping.values.reduce(0, +)
+        guard sim.isFinite, wall > 0 else { return nil }
+        return sim / wall
+    }
     /// Total ms per step of the frames in the window, oldest first: the plot's data.
     public var history: [Double] { total.values }
 }

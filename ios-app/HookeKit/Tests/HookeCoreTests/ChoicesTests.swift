@@ -14,13 +14,17 @@ final class ChoicesTests: XCTestCase {
 
     func testNamesRoundTrip() {
         XCTAssertEqual(Backend.all.map(\.name), ["serial", "threads", "paper-mutex", "gpu", "gpu-hybrid"])
-        XCTAssertEqual(Integrator.all.map(\.name), ["euler", "midpoint", "rk4", "verlet", "implicit"])
+        XCTAssertEqual(Integrator.all.map(\.name), ["euler", "midpoint", "rk4", "verlet", "implicit", "projective"])
+        XCTAssertEqual(Scheme.all.map(\.name), ["backward-euler", "bdf2", "midpoint"])
+        XCTAssertEqual(GlobalSolve.all(for: .cloth).map(\.name), ["direct", "chebyshev", "multigrid"])
+        XCTAssertEqual(GlobalSolve.all(for: .sphere).map(\.name), ["direct", "chebyshev"])
+        XCTAssertEqual(MethodGoal.all.map(\.label), ["Accurate", "Real time"])
         XCTAssertEqual(ModelKind.all.map(\.name), ["cloth", "box", "sphere", "torus", "drop"])
         for b in Backend.all { XCTAssertEqual(Backend(name: b.name), b) }
         for i in Integrator.all { XCTAssertEqual(Integrator(name: i.name), i) }
         for m in ModelKind.all { XCTAssertEqual(ModelKind(name: m.name), m) }
         XCTAssertNil(Backend(name: "cuda"))
-        XCTAssertEqual(Integrator.all.map(\.paperName), ["semi_euler", "midpoint", "rk4", nil, nil])
+        XCTAssertEqual(Integrator.all.map(\.paperName), ["semi_euler", "midpoint", "rk4", nil, nil, nil])
         XCTAssertEqual(ModelKind.drop.resolutions, ["3858", "4737", "7282", "10223", "20587", "38233"])
     }
 
@@ -54,6 +58,15 @@ final class ChoicesTests: XCTestCase {
         medium.resolution = "medium"
         XCTAssertEqual(medium.with(model: .torus).resolution, "medium")
         XCTAssertEqual(medium.with(model: .cloth).resolution, "50x50")
+        // Multigrid is for the cloth only; the other settings stay.
+        var multigrid = Selection.standard
+        multigrid.globalSolve = .multigrid
+        multigrid.iterations = 5
+        XCTAssertNil(multigrid.with(model: .box).globalSolve)
+        XCTAssertEqual(multigrid.with(model: .box).iterations, 5)
+        XCTAssertEqual(multigrid.with(model: .cloth).globalSolve, .multigrid)
+        XCTAssertEqual(multigrid.config().globalSolve, .multigrid)
+        XCTAssertEqual(multigrid.config().iterations, 5)
     }
 
     func testEveryOfferedResolutionBuilds() throws {

@@ -16,7 +16,30 @@ final class SessionTests: XCTestCase {
         ("testInvalidSelectionFailsTypedAndResetRecovers", testInvalidSelectionFailsTypedAndResetRecovers),
         ("testTouchPokesThroughTheSession", testTouchPokesThroughTheSession),
         ("testTicksOnOneThreadWhileActionsArriveOnAnother", testTicksOnOneThreadWhileActionsArriveOnAnother),
+        ("testProjectiveRunsSwapsItsSettingsAndRefusesGpuHybrid", testProjectiveRunsSwapsItsSettingsAndRefusesGpuHybrid),
+        ("testANewModelOrSizeOpensWithTheTablesMethodForTheGoal", testANewModelOrSizeOpensWithTheTablesMethodForTheGoal),
+        ("testAMethodTheLibraryRefusesOpensTheSceneAsPicked", testAMethodTheLibraryRefusesOpensTheSceneAsPicked),
     ]
+
+    /// A method table in the study's format: two cloth sizes and the small box (no real-time method).
+    static let methods = """
+    { "machine": "fixture machine", "t_end": 1.0,
+      "scenes": [
+        { "model": "cloth", "resolution": "20x20", "nodes": 400,
+          "baseline": { "integrator": "euler", "dt": 0.0003, "rms_error_m": 0.01, "max_error_m": 0.03, "com_error_m": 0.004, "realtime_factor": 9.0 },
+          "accurate": { "integrator": "verlet", "dt": 0.0006, "rms_error_m": 0.012, "max_error_m": 0.04, "com_error_m": 0.005, "realtime_factor": 14.0 },
+          "realtime": { "integrator": "rk4", "dt": 0.001, "rms_error_m": 0.002, "max_error_m": 0.005, "com_error_m": 0.001, "realtime_factor": 3.5 } },
+        { "model": "cloth", "resolution": "50x50", "nodes": 2500,
+          "baseline": { "integrator": "euler", "dt": 0.00012, "rms_error_m": 0.0365, "max_error_m": 0.11, "com_error_m": 0.0087, "realtime_factor": 0.4 },
+          "accurate": { "integrator": "verlet", "dt": 0.0004, "rms_error_m": 0.012, "max_error_m": 0.04, "com_error_m": 0.005, "realtime_factor": 0.9 },
+          "realtime": { "integrator": "projective", "scheme": "bdf2", "global_solve": "multigrid", "iterations": 8, "anderson": true,
+                        "dt": 0.016667, "rms_error_m": 0.05, "max_error_m": 0.2, "com_error_m": 0.01, "realtime_factor": 1.6 } },
+        { "model": "box", "resolution": "small", "nodes": 707,
+          "baseline": { "integrator": "euler", "dt": 0.000242, "rms_error_m": 0.02, "max_error_m": 0.05, "com_error_m": 0.01, "realtime_factor": 0.3 },
+          "accurate": { "integrator": "implicit", "dt": 0.001, "rms_error_m": 0.025, "max_error_m": 0.06, "com_error_m": 0.012, "realtime_factor": 0.8 },
+          "realtime": null }
+      ] }
+    """
 
     override class func setUp() { initLogging(level: .error) }
 
@@ -54,7 +77,7 @@ final class SessionTests: XCTestCase {
     }
 
     func testStartPauseResetAndTicks() throws {
-        let s = SimulationSession(selection: .standard, backends: backends, statisticsWindow: 8)
+        let s = SimulationSession(selection: .standard, backends: backends, statisticsWindow: 8, methods: .none)
         var snap = s.snapshot
         XCTAssertEqual(snap.state.phase, .idle)
         XCTAssertEqual(snap.state.selection, .standard)
@@ -96,7 +119,7 @@ final class SessionTests: XCTestCase {
     }
 
     func testSwapsKeepTheStateAndModelChangesRebuild() throws {
-        let s = SimulationSession(selection: .standard, backends: backends)
+        let s = SimulationSession(selection: .standard, backends: backends, methods: .none)
         s.start()
         _ = tick(s, 2)
         let before = try XCTUnwrap(s.withSimulation { $0.positionsBytes() })
@@ -130,7 +153,7 @@ final class SessionTests: XCTestCase {
     }
 
     func testUnavailableBackendIsRefusedWithItsReason() throws {
-        let s = SimulationSession(selection: .standard, backends: backends)
+        let s = SimulationSession(selection: .standard, backends: backends, methods: .none)
         for o in backends where !o.isAvailable {
             var wanted = Selection.standard
             wanted.backend = o.backend
@@ -144,13 +167,13 @@ final class SessionTests: XCTestCase {
         var onGpu = Selection.standard
         onGpu.backend = .gpu
         if let why = backends.first(where: { $0.backend == .gpu })?.unavailableReason {
-            let g = SimulationSession(selection: onGpu, backends: backends)
+            let g = SimulationSession(selection: onGpu, backends: backends, methods: .none)
             XCTAssertEqual(g.snapshot.state.selection.backend, .threads)
             XCTAssertTrue(g.snapshot.state.notice!.contains(why))
         }
         // A forced refusal: a backend marked unavailable by the caller is not tried.
         let marked = backends.map { $0.backend == .serial ? BackendOption(backend: .serial, unavailableReason: "test says no") : $0 }
-        let m = SimulationSession(selection: .standard, backends: marked)
+        let m = SimulationSession(selection: .standard, backends: marked, methods: .none)
         var serial = Selection.standard
         serial.backend = .serial
         let snap = m.select(serial)
@@ -159,7 +182,7 @@ final class SessionTests: XCTestCase {
     }
 
     func testBackgroundPausesAndForegroundResumes() {
-        let s = SimulationSession(selection: .standard, backends: backends)
+        let s = SimulationSession(selection: .standard, backends: backends, methods: .none)
         s.start()
         var snap = s.enterBackground()
         XCTAssertEqual(snap.state.phase, .paused)
@@ -180,7 +203,7 @@ final class SessionTests: XCTestCase {
 
     func testBlowUpOffersTheSuggestedDtAndApplyingItRunsAgain() throws {
         let cloth = Selection(model: .cloth, resolution: "30x30", integrator: .euler, backend: .serial)
-        let s = SimulationSession(selection: cloth, backends: backends)
+        let s = SimulationSession(selection: cloth, backends: backends, methods: .none)
         var snap = s.setDt(0.01)
         XCTAssertEqual(snap.state.dt!, 0.01, accuracy: 1e-9) // the library keeps dt in f32
         XCTAssertFalse(snap.state.dtIsAuto)
@@ -216,7 +239,7 @@ final class SessionTests: XCTestCase {
 
     func testInvalidSelectionFailsTypedAndResetRecovers() {
         let bad = Selection(model: .cloth, resolution: "1x50", integrator: .euler, backend: .serial)
-        let s = SimulationSession(selection: bad, backends: backends)
+        let s = SimulationSession(selection: bad, backends: backends, methods: .none)
         guard case let .failed(.invalidConfig(reason)) = s.snapshot.state.phase else {
             return XCTFail("\(s.snapshot.state.phase)")
         }
@@ -235,7 +258,7 @@ final class SessionTests: XCTestCase {
     func testTouchPokesThroughTheSession() throws {
         var c = Selection(model: .cloth, resolution: "20x20", integrator: .euler, backend: .serial)
         c.backend = .serial
-        let s = SimulationSession(selection: c, backends: backends)
+        let s = SimulationSession(selection: c, backends: backends, methods: .none)
         let planner = try XCTUnwrap(s.pokePlanner())
         let h = 1.0 / 19
         let hit = Vector3(x: 10 * h, y: 0, z: 10 * h) // node (10, 10)
@@ -250,7 +273,7 @@ final class SessionTests: XCTestCase {
     func testTicksOnOneThreadWhileActionsArriveOnAnother() {
         // As in the app: the step loop ticks on its thread while the main actor sends actions.
         let s = SimulationSession(selection: Selection(model: .cloth, resolution: "20x20", integrator: .euler,
-                                                       backend: .serial), backends: backends)
+                                                       backend: .serial), backends: backends, methods: .none)
         s.start()
         let integrators: [Integrator] = [.euler, .verlet, .rk4, .midpoint]
         DispatchQueue.concurrentPerform(iterations: 2) { t in
@@ -272,5 +295,120 @@ final class SessionTests: XCTestCase {
         XCTAssertEqual(s.withSimulation { $0.config().integrator }, snap.state.selection.integrator)
         XCTAssertEqual(s.withSimulation { $0.config().backend }, snap.state.selection.backend)
         XCTAssertTrue(s.tick(at: 10).lastReport!.steps > 0)
+    }
+
+    func testProjectiveRunsSwapsItsSettingsAndRefusesGpuHybrid() throws {
+        let picked = Selection(model: .cloth, resolution: "20x20", integrator: .projective, backend: .serial)
+        let s = SimulationSession(selection: picked, backends: backends, methods: .none)
+        XCTAssertEqual(try XCTUnwrap(s.snapshot.state.dt), 1.0 / 60, accuracy: 1e-8, "auto dt: one display frame")
+        s.start()
+        var snap = tick(s)
+        let r = try XCTUnwrap(snap.lastReport)
+        XCTAssertEqual(r.steps, 1)
+        XCTAssertEqual(r.iterations, 10)
+        XCTAssertTrue(r.realtimeFactor > 0, "\(r)")
+        let factor = try XCTUnwrap(snap.statistics.realtimeFactor)
+        XCTAssertEqual(factor, r.realtimeFactor, accuracy: 1e-9 * factor, "one frame: the report's own factor")
+        // New settings swap in place, keeping the state.
+        let before = s.withSimulation { $0.positionsBytes() }
+        var wanted = snap.state.selection
+        wanted.scheme = .midpoint
+        wanted.iterations = 5
+        snap = s.select(wanted)
+        XCTAssertNil(snap.state.notice)
+        XCTAssertEqual(snap.state.selection, wanted)
+        XCTAssertEqual(s.withSimulation { $0.positionsBytes() }, before)
+        XCTAssertEqual(s.withSimulation { $0.config().scheme }, .midpoint)
+        XCTAssertEqual(tick(s).lastReport?.iterations, 5)
+        // Multigrid on a box, and projective on gpu-hybrid, are refused with the library's reason.
+        var box = Selection(model: .box, resolution: "small", integrator: .projective, backend: .serial)
+        box.globalSolve = .multigrid
+        let refused = SimulationSession(selection: box, backends: backends, methods: .none)
+        guard case let .failed(.invalidConfig(reason)) = refused.snapshot.state.phase else {
+            return XCTFail("\(refused.snapshot.state.phase)")
+        }
+        XCTAssertTrue(reason.contains("global_solve"), reason)
+        var hybrid = wanted
+        hybrid.backend = .gpuHybrid
+        snap = s.select(hybrid)
+        XCTAssertNotNil(snap.state.notice)
+        XCTAssertEqual(snap.state.selection.backend, .serial)
+        XCTAssertEqual(s.withSimulation { $0.config().integrator }, .projective)
+        if backends.first(where: { $0.backend == .gpuHybrid })!.isAvailable {
+            XCTAssertTrue(snap.state.notice!.contains("gpu-hybrid"), snap.state.notice!)
+        }
+    }
+
+    func testANewModelOrSizeOpensWithTheTablesMethodForTheGoal() throws {
+        let table = try MethodTable.fromJson(json: SessionTests.methods)
+        let realtime = try table.recommended(model: .cloth, resolution: "50x50", goal: .realTime)
+        var picked = Selection.standard
+        picked.backend = .serial
+        let s = SimulationSession(selection: picked, backends: backends, methods: .of(table))
+        // The first scene opens with the table's real-time method for cloth 50x50, at its dt.
+        var snap = s.snapshot
+        XCTAssertEqual(snap.state.selection.integrator, .projective)
+        XCTAssertEqual(snap.state.selection.globalSolve, .multigrid)
+        XCTAssertEqual(snap.state.selection.iterations, 8)
+        XCTAssertEqual(snap.state.method, realtime)
+        XCTAssertFalse(snap.state.dtIsAuto)
+        XCTAssertEqual(s.withSimulation { $0.config().dt }, 0.016667)
+        s.start()
+        let r = try XCTUnwrap(tick(s).lastReport)
+        XCTAssertTrue(r.iterations == 8 && r.linearIterations > 0 && r.realtimeFactor > 0, "\(r)")
+        // Another goal swaps its method in, keeping the state and the phase.
+        let before = s.withSimulation { $0.positionsBytes() }
+        var wanted = s.snapshot.state.selection
+        wanted.goal = .accurate
+        snap = s.select(wanted)
+        XCTAssertEqual(snap.state.phase, .running)
+        XCTAssertEqual(s.withSimulation { $0.positionsBytes() }, before)
+        XCTAssertEqual(s.withSimulation { $0.config().integrator }, .verlet)
+        XCTAssertEqual(snap.state.selection.goal, .accurate)
+        XCTAssertEqual(snap.state.method?.integrator, .verlet)
+        XCTAssertEqual(try XCTUnwrap(snap.state.dt), 0.0004, accuracy: 1e-9)
+        // Picked by hand: the published errors no longer describe the run, and the method's dt
+        // (its integrator's) goes back to auto.
+        wanted = snap.state.selection
+        wanted.integrator = .rk4
+        snap = s.select(wanted)
+        XCTAssertNil(snap.state.method)
+        XCTAssertTrue(snap.state.dtIsAuto)
+        XCTAssertNil(s.withSimulation { $0.config().dt } ?? nil)
+        // A new model opens with its method (the small box, exact) ...
+        snap = s.select(snap.state.selection.with(model: .box))
+        XCTAssertEqual(snap.state.selection.integrator, .implicit)
+        XCTAssertEqual(snap.state.method?.exactSize, true)
+        // ... and a size the table lacks with the nearest one's.
+        wanted = snap.state.selection
+        wanted.resolution = "large"
+        snap = s.select(wanted)
+        XCTAssertTrue(snap.state.nodes > 2000)
+        XCTAssertEqual(snap.state.method?.resolution, "small")
+        XCTAssertEqual(snap.state.method?.exactSize, false)
+        // No box method runs in real time: the faster one, marked as not meeting the goal.
+        wanted = snap.state.selection
+        wanted.goal = .realTime
+        snap = s.select(wanted)
+        XCTAssertEqual(snap.state.method?.goalMet, false)
+        // A model the table lacks keeps the picked integrator, with no method shown.
+        snap = s.select(snap.state.selection.with(model: .torus))
+        XCTAssertNil(snap.state.method)
+        XCTAssertEqual(s.withSimulation { $0.config().integrator }, .implicit)
+        XCTAssertTrue(snap.state.dtIsAuto)
+    }
+
+    func testAMethodTheLibraryRefusesOpensTheSceneAsPicked() throws {
+        // A step so small that a frame would take millions: the library refuses it.
+        let table = try MethodTable.fromJson(json: SessionTests.methods.replacingOccurrences(of: "\"dt\": 0.016667", with: "\"dt\": 1e-9"))
+        var picked = Selection.standard
+        picked.backend = .serial
+        let s = SimulationSession(selection: picked, backends: backends, methods: .of(table))
+        let snap = s.snapshot
+        XCTAssertEqual(snap.state.phase, .idle)
+        XCTAssertNil(snap.state.method)
+        XCTAssertEqual(snap.state.selection, picked)
+        XCTAssertTrue(snap.state.dtIsAuto)
+        XCTAssertEqual(s.withSimulation { $0.config().integrator }, .euler)
     }
 }

@@ -12,7 +12,24 @@ final class StatisticsTests: XCTestCase {
         ("testFrameRateFromFrameTimes", testFrameRateFromFrameTimes),
         ("testTimingStatisticsOverAWindow", testTimingStatisticsOverAWindow),
         ("testHistoryPlotPointsAndCeiling", testHistoryPlotPointsAndCeiling),
+        ("testRealtimeFactorIsSimulatedTimeOverSteppingTime", testRealtimeFactorIsSimulatedTimeOverSteppingTime),
     ]
+
+    func testRealtimeFactorIsSimulatedTimeOverSteppingTime() {
+        var s = TimingStatistics(window: 10)
+        XCTAssertNil(s.realtimeFactor)
+        // 2 steps of 1/60 s at 4 ms, a frame with no step, 1 step of 1/60 s at 12 ms:
+        // 3/60 s simulated in 20 ms of stepping.
+        s.record(TimingSample(steps: 2, forceMs: 1, integrateMs: 1, totalMs: 4, stepsPerSecond: 250, dt: 1.0 / 60), at: 0)
+        s.record(TimingSample(steps: 0, forceMs: 0, integrateMs: 0, totalMs: 0, stepsPerSecond: 0, dt: 1.0 / 60), at: 0.01)
+        s.record(TimingSample(steps: 1, forceMs: 1, integrateMs: 1, totalMs: 12, stepsPerSecond: 83, dt: 1.0 / 60), at: 0.02)
+        XCTAssertEqual(s.realtimeFactor!, 2.5, accuracy: 1e-12)
+        // A frame without its dt leaves the factor unknown, not wrong.
+        s.record(TimingSample(steps: 1, forceMs: 1, integrateMs: 1, totalMs: 12, stepsPerSecond: 83), at: 0.03)
+        XCTAssertNil(s.realtimeFactor)
+        s.clear()
+        XCTAssertNil(s.realtimeFactor)
+    }
 
     func testWindowKeepsTheLastValuesOldestFirst() {
         var w = RollingWindow(capacity: 3)
