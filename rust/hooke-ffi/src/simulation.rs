@@ -65,8 +65,8 @@ pub struct StepReport {
     #[uniffi(default = 0.0)]
     pub realtime_factor: f64,
     /// Outer solver iterations of the call's last step (projective:
-    /// local/global iterations). 0 for integrators that report none (the
-    /// explicit ones, implicit Euler) and on `gpu`, which does not count.
+    /// local/global iterations). 0 for the explicit integrators, which have
+    /// no solver, for any whose solver reports none, and on `gpu`, which does not count.
     #[uniffi(default = 0)]
     pub iterations: u32,
     /// Inner linear-solver iterations of the call's last step (projective's
