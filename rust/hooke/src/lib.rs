@@ -24,6 +24,7 @@ pub mod scene;
 pub mod sim;
 pub mod simd;
 pub mod state;
+pub mod strain;
 pub mod study;
 mod vec3s;
 

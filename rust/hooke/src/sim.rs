@@ -17,7 +17,7 @@ pub enum SimError {
     /// The state stopped being finite, or a node moved faster than the
     /// scene's energy allows (see [`Simulation::check`]).
     #[error(
-        "unstable at step {step} (t = {time:.6} s): the state is no longer finite or is running away; try dt <= {suggested_dt:.3e} s"
+        "unstable at step {step} (t = {time:.6} s): the state is no longer finite, is running away, or a spring has doubled or collapsed; try dt <= {suggested_dt:.3e} s"
     )]
     Unstable { step: u64, time: f64, suggested_dt: f64 },
 }
@@ -38,6 +38,12 @@ pub enum TimeStep {
 /// How many times faster than the scene's energy allows a node may move
 /// before the state counts as running away.
 pub const RUNAWAY_FACTOR: f64 = 10.0;
+
+/// The largest strain `|l/L − 1|` a projective integrator's state may reach
+/// before it counts as unstable: a spring at twice its length, or collapsed.
+/// (Resting tet bodies of the published soft material reach 0.5-0.65 with
+/// explicit Euler at 1e-4 s; the cloth stays below 0.1.)
+pub const MAX_STRAIN: f64 = 1.0;
 
 /// A physical ceiling on node speeds: no node's kinetic energy can exceed the
 /// energy the scene can release, `E₀ + M |g| Δh(t)` (initial kinetic plus
@@ -447,7 +453,16 @@ impl<T: Real> Simulation<T> {
                 .iter()
                 .all(|c| c[r.clone()].iter().all(|v| v.is_finite()))
         });
-        if finite && !self.guard.runaway(s, &self.active) {
+        // Projective steps stay finite at any dt; too few iterations to hold
+        // the springs show as a spring far from its rest length instead (one
+        // spring pass). Linearised implicit Euler overshoots that far for a
+        // step or two at very large dt and then settles, so it is not checked.
+        let strained = || {
+            self.integrator.kind().is_projective()
+                && !self.active.is_empty()
+                && !(crate::strain::max_strain(&self.scene.model, &s.pos) <= MAX_STRAIN)
+        };
+        if finite && !self.guard.runaway(s, &self.active) && !strained() {
             Ok(())
         } else {
             Err(SimError::Unstable { step: s.step, time: s.time, suggested_dt: self.suggested_dt() })
