@@ -1,7 +1,8 @@
 // The element-wise part of an integrator step, one thread per node: up to four
 // lines `out = y`, `out = y + s x` or `out = y + s (x + w z)` run in order (a
 // line sees the lines before it at the same node), then optionally the shared
-// finishing step: drag, then floor contact with restitution and friction.
+// finishing step (`finish_node` from shaders/finish.wgsl, prepended when the pass
+// is built): drag, then floor contact with restitution and friction.
 // Mirrors the update closures of rust/hooke/src/integrator/*.rs and
 // `integrator::Finish::apply`.
 
@@ -63,34 +64,10 @@ fn main(
     }
     let fx = params.finish_x;
     let fv = params.finish_v;
-    var v = vec3<f32>(fields[fv + i], fields[fv + st + i], fields[fv + 2u * st + i]);
-    if params.has_drag != 0u {
-        v = v * params.floor.w;
-    }
-    if params.has_floor != 0u {
-        let height = params.floor.x;
-        let restitution = params.floor.y;
-        let friction = params.floor.z;
-        let y = fields[fx + st + i];
-        if y < height {
-            // Project onto the floor; reflect the normal speed with restitution and
-            // remove tangential speed by Coulomb friction on that impulse.
-            fields[fx + st + i] = height;
-            if v.y < 0.0 {
-                let vn = -v.y;
-                v.y = restitution * vn;
-                let vt = sqrt(v.x * v.x + v.z * v.z);
-                let dv = friction * (1.0 + restitution) * vn;
-                var keep = 0.0;
-                if vt > dv {
-                    keep = (vt - dv) / vt;
-                }
-                v.x = v.x * keep;
-                v.z = v.z * keep;
-            }
-        }
-    }
-    fields[fv + i] = v.x;
-    fields[fv + st + i] = v.y;
-    fields[fv + 2u * st + i] = v.z;
+    let v = vec3<f32>(fields[fv + i], fields[fv + st + i], fields[fv + 2u * st + i]);
+    let f = finish_node(fields[fx + st + i], v, params.has_drag, params.has_floor, params.floor);
+    fields[fx + st + i] = f.y;
+    fields[fv + i] = f.v.x;
+    fields[fv + st + i] = f.v.y;
+    fields[fv + 2u * st + i] = f.v.z;
 }

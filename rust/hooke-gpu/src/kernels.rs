@@ -35,7 +35,8 @@ pub(crate) mod source {
         concat!(include_str!("../../../shaders/spring.wgsl"), include_str!("../../../shaders/spring_pairs.wgsl"));
     pub const GATHER_PAIRS: &str =
         concat!(include_str!("../../../shaders/accel.wgsl"), include_str!("../../../shaders/gather_pairs.wgsl"));
-    pub const UPDATE: &str = include_str!("../../../shaders/update.wgsl");
+    pub const UPDATE: &str =
+        concat!(include_str!("../../../shaders/finish.wgsl"), include_str!("../../../shaders/update.wgsl"));
 }
 
 /// Parameters of the force passes (`Params` in `force_*.wgsl`, `*_pairs.wgsl`).
