@@ -1,7 +1,7 @@
 // The shared finishing step of every integrator on the device: drag, then floor
 // contact with restitution and friction (mirrors `integrator::Finish::apply` and
 // `integrator::contact` in rust/hooke). rust/hooke-gpu/src/kernels.rs prepends this
-// file to the passes that end a step (update.wgsl), so they cannot drift apart.
+// file to update.wgsl and projective_finish.wgsl, so the two cannot drift apart.
 
 // A node's height and velocity after the finishing step.
 struct Finished {

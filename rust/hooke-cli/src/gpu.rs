@@ -147,7 +147,7 @@ fn time_batches(
     budget: Option<Duration>,
 ) -> Result<Timing, CliError> {
     let err = |e| gpu_error("gpu", e);
-    // Warm the pipelines and the first (Verlet: two-evaluation) step.
+    // Warm the pipelines and the first step (Verlet: two evaluations; BDF2: its restart).
     sim.run(1).map_err(err)?;
     sim.wait().map_err(err)?;
     // A sample spans up to four submits, so recording overlaps execution as in a real run.
@@ -174,7 +174,7 @@ fn time_batches(
         }));
     }
     let min_ms = per_step.iter().copied().fold(f64::INFINITY, f64::min);
-    let evals = hooke_gpu::program::evals(&hooke_gpu::program::step(sim.integrator(), 1.0, true).map_err(err)?);
+    let evals = sim.evals_per_step();
     Ok(Timing {
         median_ms: median(&mut per_step),
         min_ms,

@@ -12,7 +12,7 @@ pub enum GpuError {
     #[error("the adapter {adapter} could not open a device: {reason}")]
     Device { adapter: String, reason: String },
     /// The pair cannot run on this backend (the CLI reports it as unsupported).
-    #[error("the {} integrator does not run on the {backend} backend", integrator.name())]
+    #[error("the {} integrator does not run on the {backend} backend", integrator_label(*integrator))]
     Unsupported { integrator: IntegratorKind, backend: &'static str },
     /// The force layout cannot run this model (the stencil on a spring list, `colored` on the GPU).
     #[error("{0}")]
@@ -39,6 +39,15 @@ pub enum GpuError {
     /// The state handed in does not have the model's node count.
     #[error("the state has {got} nodes but the model has {want}")]
     StateShape { got: usize, want: usize },
+}
+
+/// An integrator's name, with the global solve for projective dynamics
+/// (whether it runs on `gpu` depends on the solve): `projective (direct solve)`.
+pub fn integrator_label(kind: IntegratorKind) -> String {
+    match kind {
+        IntegratorKind::Projective(p) => format!("{} ({} solve)", kind.name(), p.solve.name()),
+        _ => kind.name().to_string(),
+    }
 }
 
 /// This crate's `Result`.

@@ -34,11 +34,11 @@ const FIELDS: [Field; 3] = [Field::X, Field::V, Field::A];
 impl Device {
     fn new(gpu: &Gpu, model: &Model<f32>, layout: Option<ForceLayout>) -> Result<Self> {
         let layout = ForceLayout::resolve(layout, model)?;
-        let fl = FieldLayout::new(model.node_count(), FIELDS.len(), DeviceModel::scratch_springs(layout, model));
+        let fl = FieldLayout::new(model.node_count(), FIELDS.len(), DeviceModel::scratch_springs(layout, model), false);
         if fl.bytes() / 4 >= u32::MAX as u64 {
             return Err(GpuError::TooLarge { what: "fields", need: fl.bytes(), limit: 4 * u32::MAX as u64 });
         }
-        let dm = DeviceModel::upload(gpu, model, layout)?;
+        let dm = DeviceModel::upload(gpu, model, layout, false)?;
         let buffer = gpu.buffer(
             "fields",
             fl.bytes(),
@@ -49,8 +49,8 @@ impl Device {
         let at = |f: Field| fl.field(FIELDS.iter().position(|g| *g == f).unwrap_or(0));
         let mut slots = Slots::default();
         let ops = [Op::Eval { x: Field::X, v: Field::V, out: Field::A }];
-        let eval = compile(&ops, &dm, &fl, &at, FinishParams::default(), &mut slots);
-        let launcher = Launcher::new(gpu, &dm, &buffer, &slots)?;
+        let eval = compile(&ops, &dm, &fl, &at, FinishParams::default(), &mut slots)?;
+        let launcher = Launcher::new(gpu, &dm, &buffer, &slots, &[&eval])?;
         Ok(Self { model: dm, layout: fl, buffer, launcher, eval, staging, nodes: model.node_count() })
     }
 

@@ -37,6 +37,28 @@ pub(crate) mod source {
         concat!(include_str!("../../../shaders/accel.wgsl"), include_str!("../../../shaders/gather_pairs.wgsl"));
     pub const UPDATE: &str =
         concat!(include_str!("../../../shaders/finish.wgsl"), include_str!("../../../shaders/update.wgsl"));
+    // Projective dynamics: the shared parameters, loads and spring terms first.
+    pub const PROJECTIVE_PREDICT: &str = concat!(
+        include_str!("../../../shaders/projective.wgsl"),
+        include_str!("../../../shaders/projective_predict.wgsl")
+    );
+    pub const PROJECTIVE_STENCIL: &str = concat!(
+        include_str!("../../../shaders/projective.wgsl"),
+        include_str!("../../../shaders/projective_stencil.wgsl")
+    );
+    pub const PROJECTIVE_LIST: &str = concat!(
+        include_str!("../../../shaders/projective.wgsl"),
+        include_str!("../../../shaders/projective_list.wgsl")
+    );
+    pub const PROJECTIVE_NORM: &str = concat!(
+        include_str!("../../../shaders/projective.wgsl"),
+        include_str!("../../../shaders/projective_norm.wgsl")
+    );
+    pub const PROJECTIVE_FINISH: &str = concat!(
+        include_str!("../../../shaders/finish.wgsl"),
+        include_str!("../../../shaders/projective.wgsl"),
+        include_str!("../../../shaders/projective_finish.wgsl")
+    );
 }
 
 /// Parameters of the force passes (`Params` in `force_*.wgsl`, `*_pairs.wgsl`).
@@ -104,7 +126,70 @@ pub(crate) struct UpdateParams {
     pub line: [LineParams; MAX_LINES],
 }
 
-const _: () = assert!(size_of::<EvalParams>() as u64 <= SLOT && size_of::<UpdateParams>() as u64 <= SLOT);
+/// Parameters of the projective dynamics passes (`Params` in `projective.wgsl`).
+///
+/// Field arguments are first elements of fields, as in [`EvalParams`]; each
+/// pass reads the ones its file names. Everything that depends on dt is here.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub(crate) struct ProjectiveParams {
+    pub n: u32,
+    pub stride: u32,
+    /// The state `x₀`, `v₀` (the finish writes `x₁`, `v₁` there).
+    pub x: u32,
+    pub v: u32,
+    pub xhat: u32,
+    /// The inertial target `y`.
+    pub y: u32,
+    /// `x_k`, `x_{k−1}`, `x_{k+1}` (predict: the three iterates; finish: the last iterate first).
+    pub iterate: u32,
+    pub previous: u32,
+    pub next: u32,
+    /// `a₀ = a(x₀, v₀)` (BDF2 restarts).
+    pub accel: u32,
+    /// BDF2's `x₋₁`, `v₋₁`.
+    pub history_x: u32,
+    pub history_v: u32,
+    /// First element of the Chebyshev control (ω, iterations since the restart, smallest norm).
+    pub control: u32,
+    /// First element of the per-workgroup norm partials, and how many there are.
+    pub partials: u32,
+    pub groups: u32,
+    /// Predict: 0 `x̂ = x₀`, 1 BDF2 from its history, 2 BDF2 restart.
+    pub start: u32,
+    /// Iterate, norm: the step's first iteration.
+    pub first: u32,
+    /// Iterate: sum step·r for the next weight.
+    pub sum_norm: u32,
+    /// Finish: implicit midpoint; write the BDF2 history.
+    pub midpoint: u32,
+    pub history: u32,
+    /// Grid width and height (stencil only).
+    pub w: u32,
+    pub h: u32,
+    pub has_floor: u32,
+    pub has_drag: u32,
+    /// h, β, β², 1/β (s, s, s², 1/s).
+    pub dt: f32,
+    pub beta: f32,
+    pub beta2: f32,
+    pub inv_beta: f32,
+    /// ρ² of the Jacobi iteration.
+    pub rho2: f32,
+    pub _pad: [f32; 3],
+    /// Gravity, m/s² (xyz, w unused).
+    pub gravity: [f32; 4],
+    /// Floor height (m), restitution, friction, drag factor `exp(-drag dt)`.
+    pub floor: [f32; 4],
+    /// Stencil spring families (k N/m, rest m, c N·s/m, unused): structural, shear, bending.
+    pub families: [[f32; 4]; 3],
+}
+
+const _: () = assert!(
+    size_of::<EvalParams>() as u64 <= SLOT
+        && size_of::<UpdateParams>() as u64 <= SLOT
+        && size_of::<ProjectiveParams>() as u64 <= SLOT
+);
 
 /// Which pass a dispatch runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -114,6 +199,15 @@ pub(crate) enum Pass {
     SpringPairs,
     GatherPairs,
     Update,
+    /// Projective dynamics: x̂, y and the first iterate.
+    ProjectivePredict,
+    /// One local/global iteration on a grid, on a spring list.
+    ProjectiveStencil,
+    ProjectiveList,
+    /// The residual norm and the next Chebyshev weight.
+    ProjectiveNorm,
+    /// x₁, v₁, the finishing step and the BDF2 history.
+    ProjectiveFinish,
 }
 
 impl Pass {
@@ -124,12 +218,17 @@ impl Pass {
             Pass::SpringPairs => "spring_pairs",
             Pass::GatherPairs => "gather_pairs",
             Pass::Update => "update",
+            Pass::ProjectivePredict => "projective_predict",
+            Pass::ProjectiveStencil => "projective_stencil",
+            Pass::ProjectiveList => "projective_list",
+            Pass::ProjectiveNorm => "projective_norm",
+            Pass::ProjectiveFinish => "projective_finish",
         }
     }
 
     /// Whether the pass is compiled per set of force terms.
     fn specialised(self) -> bool {
-        !matches!(self, Pass::Update)
+        !matches!(self, Pass::Update | Pass::ProjectivePredict | Pass::ProjectiveNorm | Pass::ProjectiveFinish)
     }
 
     fn source(self) -> &'static str {
@@ -139,6 +238,11 @@ impl Pass {
             Pass::SpringPairs => source::SPRING_PAIRS,
             Pass::GatherPairs => source::GATHER_PAIRS,
             Pass::Update => source::UPDATE,
+            Pass::ProjectivePredict => source::PROJECTIVE_PREDICT,
+            Pass::ProjectiveStencil => source::PROJECTIVE_STENCIL,
+            Pass::ProjectiveList => source::PROJECTIVE_LIST,
+            Pass::ProjectiveNorm => source::PROJECTIVE_NORM,
+            Pass::ProjectiveFinish => source::PROJECTIVE_FINISH,
         }
     }
 
@@ -149,13 +253,20 @@ impl Pass {
             Pass::ForceGather => 3,  // node_inv_mass, node_first, entries
             Pass::SpringPairs => 1,  // springs
             Pass::GatherPairs => 3,  // node_inv_mass, node_first, incidence
-            Pass::Update => 0,
+            Pass::Update | Pass::ProjectiveNorm => 0,
+            Pass::ProjectivePredict | Pass::ProjectiveStencil | Pass::ProjectiveFinish => 1, // node_mass
+            Pass::ProjectiveList => 3, // node_mass, node_first, entries
         }
     }
 
     fn params_size(self) -> u64 {
         match self {
             Pass::Update => size_of::<UpdateParams>() as u64,
+            Pass::ProjectivePredict
+            | Pass::ProjectiveStencil
+            | Pass::ProjectiveList
+            | Pass::ProjectiveNorm
+            | Pass::ProjectiveFinish => size_of::<ProjectiveParams>() as u64,
             _ => size_of::<EvalParams>() as u64,
         }
     }
@@ -291,5 +402,6 @@ mod tests {
         assert_eq!(size_of::<EvalParams>(), 112);
         assert_eq!(size_of::<LineParams>(), 32);
         assert_eq!(size_of::<UpdateParams>(), 48 + 4 * 32);
+        assert_eq!(size_of::<ProjectiveParams>(), 24 * 4 + 8 * 4 + 5 * 16);
     }
 }

@@ -4,13 +4,13 @@
 //! buffer (bound with a dynamic offset), written once when the plan is made,
 //! so recording a step is only `set_pipeline`, `set_bind_group`, `dispatch`.
 
-use hooke::Model;
+use hooke::model::Floor;
 
 use crate::context::Gpu;
-use crate::error::Result;
-use crate::kernels::{LineParams, MAX_LINES, Pass, SLOT, UpdateParams, tile};
+use crate::error::{GpuError, Result};
+use crate::kernels::{LineParams, MAX_LINES, Pass, ProjectiveParams, SLOT, UpdateParams, WORKGROUP, tile};
 use crate::model::{DeviceModel, FieldLayout};
-use crate::program::{Field, Op, Term};
+use crate::program::{Coefficients, Field, Op, Start, Term};
 
 /// One recorded dispatch.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -31,12 +31,13 @@ pub(crate) struct FinishParams {
 }
 
 impl FinishParams {
-    pub fn new(model: &Model<f32>, dt: f32) -> Self {
-        let drag = model.drag as f64;
+    /// For a model's `drag` (1/s) and `floor`.
+    pub fn new(drag: f32, floor: Option<Floor<f32>>, dt: f32) -> Self {
+        let drag = drag as f64;
         // As the core: v *= exp(-drag dt), the factor computed in f64.
         let factor = if drag != 0.0 { (-drag * dt as f64).exp() as f32 } else { 1.0 };
-        let (h, e, mu) = model.floor.map_or((0.0, 0.0, 0.0), |f| (f.height, f.restitution, f.friction));
-        Self { has_floor: model.floor.is_some(), has_drag: drag != 0.0, floor: [h, e, mu, factor] }
+        let (h, e, mu) = floor.map_or((0.0, 0.0, 0.0), |f| (f.height, f.restitution, f.friction));
+        Self { has_floor: floor.is_some(), has_drag: drag != 0.0, floor: [h, e, mu, factor] }
     }
 }
 
@@ -63,7 +64,48 @@ impl Slots {
     }
 }
 
+/// The projective passes' parameters common to every op of a step.
+fn projective_params(
+    model: &DeviceModel,
+    layout: &FieldLayout,
+    at: &dyn Fn(Field) -> u64,
+    finish: FinishParams,
+    k: Coefficients,
+) -> ProjectiveParams {
+    let (w, h, families) = model.projective_grid();
+    ProjectiveParams {
+        n: model.nodes,
+        stride: layout.stride as u32,
+        x: at(Field::X) as u32,
+        v: at(Field::V) as u32,
+        xhat: at(Field::XHat) as u32,
+        y: at(Field::Target) as u32,
+        accel: at(Field::A) as u32,
+        history_x: at(Field::HistoryX) as u32,
+        history_v: at(Field::HistoryV) as u32,
+        control: layout.control() as u32,
+        partials: layout.partials() as u32,
+        groups: FieldLayout::groups(model.nodes as usize),
+        w,
+        h,
+        has_floor: finish.has_floor as u32,
+        has_drag: finish.has_drag as u32,
+        dt: k.dt,
+        beta: k.beta,
+        beta2: k.beta2,
+        inv_beta: k.inv_beta,
+        rho2: k.rho2,
+        gravity: model.gravity(),
+        floor: finish.floor,
+        families,
+        ..Default::default()
+    }
+}
+
 /// Compiles ops into dispatches, with fields at the element offsets `at(field)`.
+///
+/// # Errors
+/// `Validation` for projective iterations on a model uploaded without their data.
 pub(crate) fn compile(
     ops: &[Op],
     model: &DeviceModel,
@@ -71,7 +113,7 @@ pub(crate) fn compile(
     at: &dyn Fn(Field) -> u64,
     finish: FinishParams,
     slots: &mut Slots,
-) -> Vec<Dispatch> {
+) -> Result<Vec<Dispatch>> {
     let mut out = Vec::new();
     for op in ops {
         match op {
@@ -117,9 +159,63 @@ pub(crate) fn compile(
                     threads: model.nodes,
                 });
             }
+            Op::Predict { start, iterates, k } => {
+                let [first, second, third] = iterates.map(|f| at(f) as u32);
+                let p = ProjectiveParams {
+                    iterate: first,
+                    previous: second,
+                    next: third,
+                    start: match start {
+                        Start::State => 0,
+                        Start::History => 1,
+                        Start::Restart => 2,
+                    },
+                    ..projective_params(model, layout, at, finish, *k)
+                };
+                out.push(Dispatch {
+                    pass: Pass::ProjectivePredict,
+                    slot: slots.push(bytemuck::bytes_of(&p)),
+                    threads: model.nodes,
+                });
+            }
+            Op::Iterate { x, prev, next, first, norm, k } => {
+                let p = ProjectiveParams {
+                    iterate: at(*x) as u32,
+                    previous: at(*prev) as u32,
+                    next: at(*next) as u32,
+                    first: *first as u32,
+                    sum_norm: *norm as u32,
+                    ..projective_params(model, layout, at, finish, *k)
+                };
+                let pass = model.iteration_pass().ok_or_else(|| {
+                    GpuError::Validation("projective iterations on a model uploaded without their data".into())
+                })?;
+                out.push(Dispatch { pass, slot: slots.push(bytemuck::bytes_of(&p)), threads: model.nodes });
+            }
+            Op::Weigh { first, k } => {
+                let p = ProjectiveParams { first: *first as u32, ..projective_params(model, layout, at, finish, *k) };
+                out.push(Dispatch {
+                    pass: Pass::ProjectiveNorm,
+                    slot: slots.push(bytemuck::bytes_of(&p)),
+                    threads: WORKGROUP,
+                });
+            }
+            Op::Conclude { z, midpoint, history, k } => {
+                let p = ProjectiveParams {
+                    iterate: at(*z) as u32,
+                    midpoint: *midpoint as u32,
+                    history: *history as u32,
+                    ..projective_params(model, layout, at, finish, *k)
+                };
+                out.push(Dispatch {
+                    pass: Pass::ProjectiveFinish,
+                    slot: slots.push(bytemuck::bytes_of(&p)),
+                    threads: model.nodes,
+                });
+            }
         }
     }
-    out
+    Ok(out)
 }
 
 /// Bind groups of every pass a model uses, over one fields buffer and one uniform buffer.
@@ -130,12 +226,17 @@ pub(crate) struct Launcher {
 }
 
 impl Launcher {
-    /// Bind groups for the model's force passes and the update pass, and a
-    /// uniform buffer holding `slots`.
+    /// Bind groups for every pass `plans` dispatch, and a uniform buffer holding `slots`.
     ///
     /// # Errors
     /// Allocation errors of the uniform buffer; `Validation` from the bind groups.
-    pub fn new(gpu: &Gpu, model: &DeviceModel, fields: &wgpu::Buffer, slots: &Slots) -> Result<Self> {
+    pub fn new(
+        gpu: &Gpu,
+        model: &DeviceModel,
+        fields: &wgpu::Buffer,
+        slots: &Slots,
+        plans: &[&[Dispatch]],
+    ) -> Result<Self> {
         let uniforms = gpu.buffer(
             "dispatch parameters",
             slots.count().max(1) * SLOT,
@@ -144,8 +245,14 @@ impl Launcher {
         gpu.write(&uniforms, 0, slots.bytes());
         let device = gpu.device();
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let mut passes: Vec<Pass> = Vec::new();
+        for d in plans.iter().flat_map(|p| p.iter()) {
+            if !passes.contains(&d.pass) {
+                passes.push(d.pass);
+            }
+        }
         let mut groups = Vec::new();
-        for &pass in model.passes().iter().chain(&[Pass::Update]) {
+        for pass in passes {
             let kernel = gpu.kernels().get(device, pass, model.terms);
             let inputs = model.inputs(pass);
             let mut entries = vec![wgpu::BindGroupEntry {
@@ -169,9 +276,25 @@ impl Launcher {
             groups.push((pass, kernel, group));
         }
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(crate::GpuError::Validation(format!("binding the passes: {e}")));
+            return Err(GpuError::Validation(format!("binding the passes: {e}")));
         }
         Ok(Self { groups, uniforms, max_groups: gpu.max_groups() })
+    }
+
+    /// Replaces the parameters with `slots` of a plan of the same shape (a new dt).
+    ///
+    /// # Errors
+    /// `Validation` when the slot count differs from the buffer's.
+    pub fn rewrite(&self, gpu: &Gpu, slots: &Slots) -> Result<()> {
+        if slots.count().max(1) * SLOT != self.uniforms.size() {
+            return Err(GpuError::Validation(format!(
+                "{} parameter slots for a buffer of {}",
+                slots.count(),
+                self.uniforms.size() / SLOT
+            )));
+        }
+        gpu.write(&self.uniforms, 0, slots.bytes());
+        Ok(())
     }
 
     /// Bytes of the uniform buffer.

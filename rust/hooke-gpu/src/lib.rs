@@ -44,7 +44,7 @@ mod sim;
 pub use wgpu;
 
 pub use context::{ADAPTER_ENV, AdapterSummary, Gpu, GpuOptions};
-pub use error::{GpuError, Result};
+pub use error::{GpuError, Result, integrator_label};
 pub use hybrid::{ErrorSlot, GpuHybrid};
 pub use model::ForceLayout;
 pub use render::{Bounds, OrbitCamera, Positions, Renderer, SurfaceFrame, encode_png};

@@ -7,7 +7,7 @@ use hooke::{Layout, Model, Springs};
 
 use crate::context::Gpu;
 use crate::error::{GpuError, Result};
-use crate::kernels::{EvalParams, Pass};
+use crate::kernels::{EvalParams, Pass, WORKGROUP};
 
 /// How spring forces are laid out on the device.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -93,6 +93,9 @@ struct PairSpring {
     c: f32,
 }
 
+/// Elements of the Chebyshev control block (ω, iterations since the restart, smallest norm, unused).
+pub(crate) const CONTROL: u64 = 4;
+
 /// Where the fields live in the fields buffer (element offsets, f32 each).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct FieldLayout {
@@ -103,13 +106,42 @@ pub(crate) struct FieldLayout {
     /// First element of the per-spring force scratch (pairs only) and its component stride.
     pub spring_base: u64,
     pub spring_stride: u64,
+    /// First element of the scalars (the projective iterations' control block,
+    /// then one norm partial per workgroup of nodes), and how many (padded to 64).
+    pub scalar_base: u64,
+    pub scalars: u64,
 }
 
 impl FieldLayout {
-    pub fn new(nodes: usize, fields: usize, springs_scratch: Option<usize>) -> Self {
+    /// `iterative`: room for the projective iterations' control and norm partials.
+    pub fn new(nodes: usize, fields: usize, springs_scratch: Option<usize>, iterative: bool) -> Self {
         let stride = stride_for(nodes);
         let spring_stride = springs_scratch.map_or(0, |s| (s as u64).max(1).next_multiple_of(64));
-        Self { stride, fields: fields as u64, spring_base: 3 * stride * fields as u64, spring_stride }
+        let spring_base = 3 * stride * fields as u64;
+        let scalars = if iterative { (CONTROL + Self::groups(nodes) as u64).next_multiple_of(64) } else { 0 };
+        Self {
+            stride,
+            fields: fields as u64,
+            spring_base,
+            spring_stride,
+            scalar_base: spring_base + 3 * spring_stride,
+            scalars,
+        }
+    }
+
+    /// Workgroups of a pass over `nodes` nodes: the norm partials an iteration writes.
+    pub fn groups(nodes: usize) -> u32 {
+        (nodes as u64).div_ceil(WORKGROUP as u64) as u32
+    }
+
+    /// First element of the Chebyshev control block.
+    pub fn control(&self) -> u64 {
+        self.scalar_base
+    }
+
+    /// First element of the norm partials.
+    pub fn partials(&self) -> u64 {
+        self.scalar_base + CONTROL
     }
 
     /// First element of field `f`.
@@ -119,7 +151,7 @@ impl FieldLayout {
 
     /// Bytes of the whole fields buffer.
     pub fn bytes(&self) -> u64 {
-        4 * (self.spring_base + 3 * self.spring_stride)
+        4 * (self.scalar_base + self.scalars)
     }
 
     /// Byte range of node field `f` (all three components, padding included).
@@ -135,6 +167,29 @@ enum Topology {
     Pairs { springs: wgpu::Buffer, first: wgpu::Buffer, incidence: wgpu::Buffer, count: u32 },
 }
 
+/// What the projective iterations read besides the fields: the masses, and the
+/// springs as the core's operator walks them (a grid's stencil families, or a
+/// list's per-node incidence, whatever the force layout). Nothing here depends
+/// on dt: the weights `βc + β²k` are formed in the passes.
+struct ProjectiveData {
+    /// `m_i` (kg) at free nodes, 0 at pinned ones (which the passes leave alone).
+    mass: wgpu::Buffer,
+    springs: ProjectiveSprings,
+}
+
+enum ProjectiveSprings {
+    Grid {
+        w: u32,
+        h: u32,
+        families: [[f32; 4]; 3],
+    },
+    /// The gather layout's CSR (shared with it when that is the force layout).
+    List {
+        first: wgpu::Buffer,
+        entries: wgpu::Buffer,
+    },
+}
+
 /// A model's static data on the device, uploaded once.
 pub(crate) struct DeviceModel {
     pub nodes: u32,
@@ -147,29 +202,52 @@ pub(crate) struct DeviceModel {
     gravity: [f32; 4],
     inv_mass: wgpu::Buffer,
     topo: Topology,
+    projective: Option<ProjectiveData>,
     bytes: u64,
 }
 
-/// Bytes of a model's static data on the device in `layout` (what [`DeviceModel::upload`] allocates).
-pub(crate) fn model_bytes(model: &Model<f32>, layout: ForceLayout) -> u64 {
+/// Bytes of a model's static data on the device in `layout` (what
+/// [`DeviceModel::upload`] allocates), with the projective iterations' data if `projective`.
+pub(crate) fn model_bytes(model: &Model<f32>, layout: ForceLayout, projective: bool) -> u64 {
     let n = model.node_count() as u64;
     let s = model.spring_count() as u64;
     let pad = |b: u64| b.max(16).next_multiple_of(4);
     let inv_mass = pad(4 * n);
-    inv_mass
-        + match layout {
-            ForceLayout::Stencil => 0,
-            ForceLayout::Gather => pad(4 * (n + 1)) + pad(16 * 2 * s),
-            ForceLayout::Pairs => pad(20 * s) + pad(4 * (n + 1)) + pad(4 * 2 * s),
-        }
+    let gather = pad(4 * (n + 1)) + pad(16 * 2 * s);
+    let forces = match layout {
+        ForceLayout::Stencil => 0,
+        ForceLayout::Gather => gather,
+        ForceLayout::Pairs => pad(20 * s) + pad(4 * (n + 1)) + pad(4 * 2 * s),
+    };
+    // Masses, and a list's incidence entries unless the gather layout has them already.
+    let iterations = match (&model.springs, layout) {
+        _ if !projective => 0,
+        (Springs::Grid(_), _) | (Springs::List(_), ForceLayout::Gather) => pad(4 * n),
+        (Springs::List(_), _) => pad(4 * n) + gather,
+    };
+    inv_mass + forces + iterations
+}
+
+/// The gather layout's incidence: each node's first entry, and the entries.
+fn gather_entries(gpu: &Gpu, list: &hooke::model::SpringList<f32>) -> Result<(wgpu::Buffer, wgpu::Buffer)> {
+    let mut entries = Vec::with_capacity(list.incidence.len());
+    for (&e, &other) in list.incidence.iter().zip(&list.incidence_other) {
+        let s = (e & !hooke::model::INCIDENCE_B) as usize;
+        entries.push(GatherEntry { other, rest: list.rest[s], k: list.k[s], c: list.c[s] });
+    }
+    Ok((
+        gpu.storage_init("node_first", bytemuck::cast_slice(&list.offsets))?,
+        gpu.storage_init("incidence_entries", bytemuck::cast_slice(&entries))?,
+    ))
 }
 
 impl DeviceModel {
-    /// Uploads a model's masses and springs in `layout`.
+    /// Uploads a model's masses and springs in `layout`, and what the
+    /// projective iterations read if `projective`.
     ///
     /// # Errors
     /// `Layout` for the stencil on a list, `TooLarge`/`OutOfMemory` from the allocations.
-    pub fn upload(gpu: &Gpu, model: &Model<f32>, layout: ForceLayout) -> Result<Self> {
+    pub fn upload(gpu: &Gpu, model: &Model<f32>, layout: ForceLayout, projective: bool) -> Result<Self> {
         let nodes = u32::try_from(model.node_count()).map_err(|_| GpuError::TooLarge {
             what: "nodes",
             need: model.node_count() as u64,
@@ -185,16 +263,8 @@ impl DeviceModel {
                 ));
             }
             (ForceLayout::Gather, springs) => {
-                let list = springs.as_list();
-                let mut entries = Vec::with_capacity(list.incidence.len());
-                for (&e, &other) in list.incidence.iter().zip(&list.incidence_other) {
-                    let s = (e & !hooke::model::INCIDENCE_B) as usize;
-                    entries.push(GatherEntry { other, rest: list.rest[s], k: list.k[s], c: list.c[s] });
-                }
-                Topology::Gather {
-                    first: gpu.storage_init("node_first", bytemuck::cast_slice(&list.offsets))?,
-                    entries: gpu.storage_init("incidence_entries", bytemuck::cast_slice(&entries))?,
-                }
+                let (first, entries) = gather_entries(gpu, &springs.as_list())?;
+                Topology::Gather { first, entries }
             }
             (ForceLayout::Pairs, springs) => {
                 let list = springs.as_list();
@@ -209,6 +279,7 @@ impl DeviceModel {
                 }
             }
         };
+        let projective = if projective { Some(projective_data(gpu, model, &topo)?) } else { None };
         Ok(Self {
             nodes,
             layout,
@@ -218,8 +289,31 @@ impl DeviceModel {
             gravity: [g[0], g[1], g[2], 0.0],
             inv_mass,
             topo,
-            bytes: model_bytes(model, layout),
+            bytes: model_bytes(model, layout, projective.is_some()),
+            projective,
         })
+    }
+
+    /// Gravity, m/s² (xyz, w unused).
+    pub fn gravity(&self) -> [f32; 4] {
+        self.gravity
+    }
+
+    /// The pass of one projective iteration (the core's operator follows the
+    /// model's springs, not the force layout); `None` without projective data.
+    pub fn iteration_pass(&self) -> Option<Pass> {
+        self.projective.as_ref().map(|p| match p.springs {
+            ProjectiveSprings::Grid { .. } => Pass::ProjectiveStencil,
+            ProjectiveSprings::List { .. } => Pass::ProjectiveList,
+        })
+    }
+
+    /// Grid width, height and stencil families for the projective stencil (zeros for a list).
+    pub fn projective_grid(&self) -> (u32, u32, [[f32; 4]; 3]) {
+        match self.projective.as_ref().map(|p| &p.springs) {
+            Some(ProjectiveSprings::Grid { w, h, families }) => (*w, *h, *families),
+            _ => (0, 0, [[0.0; 4]; 3]),
+        }
     }
 
     /// Bytes of static data on the device.
@@ -232,23 +326,24 @@ impl DeviceModel {
         (layout == ForceLayout::Pairs).then(|| model.spring_count())
     }
 
-    /// The read-only buffers a force pass binds after its parameters, in binding order.
+    /// The read-only buffers a pass binds after its parameters, in binding order.
     pub fn inputs(&self, pass: Pass) -> Vec<&wgpu::Buffer> {
+        let proj = self.projective.as_ref();
         match (&self.topo, pass) {
             (Topology::Stencil { .. }, Pass::ForceStencil) => vec![&self.inv_mass],
             (Topology::Gather { first, entries }, Pass::ForceGather) => vec![&self.inv_mass, first, entries],
             (Topology::Pairs { springs, .. }, Pass::SpringPairs) => vec![springs],
             (Topology::Pairs { first, incidence, .. }, Pass::GatherPairs) => vec![&self.inv_mass, first, incidence],
+            (_, Pass::ProjectivePredict | Pass::ProjectiveStencil | Pass::ProjectiveFinish) => {
+                proj.map(|p| vec![&p.mass]).unwrap_or_default()
+            }
+            (_, Pass::ProjectiveList) => match proj {
+                Some(ProjectiveData { mass, springs: ProjectiveSprings::List { first, entries } }) => {
+                    vec![mass, first, entries]
+                }
+                _ => Vec::new(),
+            },
             _ => Vec::new(),
-        }
-    }
-
-    /// The passes an evaluation runs in this layout.
-    pub fn passes(&self) -> &'static [Pass] {
-        match self.topo {
-            Topology::Stencil { .. } => &[Pass::ForceStencil],
-            Topology::Gather { .. } => &[Pass::ForceGather],
-            Topology::Pairs { .. } => &[Pass::SpringPairs, Pass::GatherPairs],
         }
     }
 
@@ -280,7 +375,32 @@ impl DeviceModel {
     }
 }
 
-fn stencil(g: &GridSprings<f32>) -> Topology {
+/// The projective iterations' masses and springs; a list reuses the gather layout's buffers.
+fn projective_data(gpu: &Gpu, model: &Model<f32>, topo: &Topology) -> Result<ProjectiveData> {
+    // As the core's operator: m_i at free nodes; 0 marks a pinned node here.
+    let mass: Vec<f32> = (0..model.node_count())
+        .map(|i| if model.node_inv_mass[i] > 0.0 { model.node_mass[i] as f32 } else { 0.0 })
+        .collect();
+    let mass = gpu.storage_init("node_mass", bytemuck::cast_slice(&mass))?;
+    let springs = match (&model.springs, topo) {
+        (Springs::Grid(g), _) => ProjectiveSprings::Grid { w: g.w as u32, h: g.h as u32, families: families(g) },
+        (Springs::List(_), Topology::Gather { first, entries }) => {
+            ProjectiveSprings::List { first: first.clone(), entries: entries.clone() }
+        }
+        (Springs::List(list), _) => {
+            let (first, entries) = gather_entries(gpu, list)?;
+            ProjectiveSprings::List { first, entries }
+        }
+    };
+    Ok(ProjectiveData { mass, springs })
+}
+
+/// A grid's spring families (k N/m, rest m, c N·s/m, unused): structural, shear, bending.
+fn families(g: &GridSprings<f32>) -> [[f32; 4]; 3] {
     let fam = |p: &hooke::model::SpringParams<f32>| [p.k, p.rest, p.c, 0.0];
-    Topology::Stencil { w: g.w as u32, h: g.h as u32, families: [fam(&g.structural), fam(&g.shear), fam(&g.bending)] }
+    [fam(&g.structural), fam(&g.shear), fam(&g.bending)]
+}
+
+fn stencil(g: &GridSprings<f32>) -> Topology {
+    Topology::Stencil { w: g.w as u32, h: g.h as u32, families: families(g) }
 }

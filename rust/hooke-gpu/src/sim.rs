@@ -61,9 +61,28 @@ pub struct PositionBuffer<'a> {
     pub nodes: usize,
 }
 
-/// The ops of both step variants (velocity Verlet's first step evaluates `a0`).
-fn programs(kind: IntegratorKind, dt: f32) -> Result<(Vec<Op>, Vec<Op>)> {
-    Ok((program::step(kind, dt, false)?, program::step(kind, dt, true)?))
+/// The ops of both step variants (velocity Verlet's first step evaluates
+/// `a0`; a BDF2 restart evaluates `a₀` and starts without history).
+fn programs(kind: IntegratorKind, dt: f32, radius: f64) -> Result<(Vec<Op>, Vec<Op>)> {
+    Ok((program::step(kind, dt, false, radius)?, program::step(kind, dt, true, radius)?))
+}
+
+/// The spectral radius the `chebyshev` projective solve weighs its
+/// iterations with, computed on the CPU as the core does (once per model,
+/// dt and scheme); 0 for the other integrators, which do not use it.
+fn radius(model: &Model<f32>, kind: IntegratorKind, dt: f32) -> f64 {
+    match kind {
+        IntegratorKind::Projective(p) => hooke::integrator::projective::chebyshev_radius(model, dt as f64, p.scheme),
+        _ => 0.0,
+    }
+}
+
+/// Checks a time step and rounds it to the device's f32.
+fn device_dt(dt: f64) -> Result<f32> {
+    if !dt.is_finite() || dt <= 0.0 || dt as f32 <= 0.0 {
+        return Err(GpuError::InvalidDt(dt));
+    }
+    Ok(dt as f32)
 }
 
 /// Every field either variant touches, `X` and `V` first.
@@ -88,6 +107,11 @@ pub struct GpuSimulation {
     gpu: Gpu,
     kind: IntegratorKind,
     dt: f32,
+    /// What a new dt needs of the model: drag and floor for the finish, and
+    /// for projective dynamics the whole model, for the spectral radius.
+    drag: f32,
+    floor: Option<hooke::model::Floor<f32>>,
+    host_model: Option<Model<f32>>,
     model: DeviceModel,
     layout: FieldLayout,
     fields: Vec<Field>,
@@ -95,7 +119,9 @@ pub struct GpuSimulation {
     launcher: Launcher,
     first: Vec<Dispatch>,
     steady: Vec<Dispatch>,
-    accel_valid: bool,
+    /// What the last device step carried (Verlet's acceleration, BDF2's
+    /// history) belongs to the state: the `steady` plan runs.
+    carried: bool,
     nodes: usize,
     time: f64,
     step: u64,
@@ -122,14 +148,18 @@ impl GpuSimulation {
     /// computed from the same sizes the constructor allocates.
     ///
     /// # Errors
-    /// `Unsupported` for implicit Euler, `Layout` for the stencil on a list.
+    /// `Unsupported` for implicit Euler and the factorising projective
+    /// solves, `Layout` for the stencil on a list.
     pub fn plan_footprint(model: &Model<f32>, kind: IntegratorKind, layout: Option<ForceLayout>) -> Result<Footprint> {
         let layout = ForceLayout::resolve(layout, model)?;
-        let (first, steady) = programs(kind, 1.0)?;
+        // The plan's shape does not depend on dt or the radius.
+        let (first, steady) = programs(kind, 1.0, 0.0)?;
+        let iterative = program::iterative(&steady);
         let fields = FieldLayout::new(
             model.node_count(),
             field_set(&first, &steady).len(),
             DeviceModel::scratch_springs(layout, model),
+            iterative,
         );
         let per_eval = if layout == ForceLayout::Pairs { 2 } else { 1 };
         let slots: usize = [&first, &steady]
@@ -139,7 +169,7 @@ impl GpuSimulation {
             .sum();
         Ok(Footprint {
             fields: fields.bytes(),
-            model: model_bytes(model, layout),
+            model: model_bytes(model, layout, iterative),
             uniforms: slots.max(1) as u64 * SLOT,
             staging: 2 * fields.field_bytes(0).1,
         })
@@ -148,22 +178,23 @@ impl GpuSimulation {
     /// Uploads the scene and its initial state.
     ///
     /// # Errors
-    /// `Unsupported` for implicit Euler; `InvalidDt`; `Layout`; allocation and validation errors.
+    /// `Unsupported` for implicit Euler and the factorising projective
+    /// solves; `InvalidDt`; `Layout`; allocation and validation errors.
     pub fn new(gpu: &Gpu, scene: &Scene<f32>, kind: IntegratorKind, options: SimOptions) -> Result<Self> {
-        let dt = options.dt.unwrap_or(scene.dt);
-        if !dt.is_finite() || dt <= 0.0 || dt as f32 <= 0.0 {
-            return Err(GpuError::InvalidDt(dt));
-        }
-        let dt = dt as f32;
+        let dt = device_dt(options.dt.unwrap_or(scene.dt))?;
         let model = &scene.model;
         let layout = ForceLayout::resolve(options.layout, model)?;
-        let (first_ops, steady_ops) = programs(kind, dt)?;
+        // Refuse an unsupported pair before the spectral radius costs anything.
+        programs(kind, dt, 0.0)?;
+        let (first_ops, steady_ops) = programs(kind, dt, radius(model, kind, dt))?;
         let fields = field_set(&first_ops, &steady_ops);
-        let fl = FieldLayout::new(model.node_count(), fields.len(), DeviceModel::scratch_springs(layout, model));
+        let iterative = program::iterative(&steady_ops);
+        let fl =
+            FieldLayout::new(model.node_count(), fields.len(), DeviceModel::scratch_springs(layout, model), iterative);
         if fl.bytes() / 4 >= u32::MAX as u64 {
             return Err(GpuError::TooLarge { what: "fields", need: fl.bytes(), limit: 4 * u32::MAX as u64 });
         }
-        let dm = DeviceModel::upload(gpu, model, layout)?;
+        let dm = DeviceModel::upload(gpu, model, layout, iterative)?;
         let buffer = gpu.buffer(
             "fields",
             fl.bytes(),
@@ -173,11 +204,11 @@ impl GpuSimulation {
                 | wgpu::BufferUsages::VERTEX,
         )?;
         let at = |f: Field| fl.field(fields.iter().position(|g| *g == f).unwrap_or(0));
-        let fin = FinishParams::new(model, dt);
+        let fin = FinishParams::new(model.drag, model.floor, dt);
         let mut slots = Slots::default();
-        let first = compile(&first_ops, &dm, &fl, &at, fin, &mut slots);
-        let steady = compile(&steady_ops, &dm, &fl, &at, fin, &mut slots);
-        let launcher = Launcher::new(gpu, &dm, &buffer, &slots)?;
+        let first = compile(&first_ops, &dm, &fl, &at, fin, &mut slots)?;
+        let steady = compile(&steady_ops, &dm, &fl, &at, fin, &mut slots)?;
+        let launcher = Launcher::new(gpu, &dm, &buffer, &slots, &[&first, &steady])?;
         let footprint = Footprint {
             fields: buffer.size(),
             model: dm.bytes(),
@@ -188,6 +219,9 @@ impl GpuSimulation {
             gpu: gpu.clone(),
             kind,
             dt,
+            drag: model.drag,
+            floor: model.floor,
+            host_model: kind.is_projective().then(|| model.clone()),
             model: dm,
             layout: fl,
             fields,
@@ -195,7 +229,7 @@ impl GpuSimulation {
             launcher,
             first,
             steady,
-            accel_valid: false,
+            carried: false,
             nodes: model.node_count(),
             time: 0.0,
             step: 0,
@@ -222,9 +256,33 @@ impl GpuSimulation {
                 self.gpu.write(&self.buffer, base + 4 * c as u64 * self.layout.stride, bytemuck::cast_slice(comp));
             }
         }
-        self.accel_valid = false;
+        self.carried = false;
         self.time = state.time;
         self.step = state.step;
+        self.gpu.check()
+    }
+
+    /// Changes the time step: the plans' parameters are rewritten (and the
+    /// spectral radius recomputed for projective dynamics); the model and the
+    /// state stay on the device as they are. BDF2 restarts from the state, as
+    /// the core does after a dt change.
+    ///
+    /// # Errors
+    /// `InvalidDt` (the step is unchanged then); errors wgpu reported.
+    pub fn set_dt(&mut self, dt: f64) -> Result<()> {
+        let dt = device_dt(dt)?;
+        let radius = self.host_model.as_ref().map_or(0.0, |m| radius(m, self.kind, dt));
+        let (first_ops, steady_ops) = programs(self.kind, dt, radius)?;
+        let (fields, layout) = (&self.fields, &self.layout);
+        let at = |f: Field| layout.field(fields.iter().position(|g| *g == f).unwrap_or(0));
+        let fin = FinishParams::new(self.drag, self.floor, dt);
+        let mut slots = Slots::default();
+        let first = compile(&first_ops, &self.model, layout, &at, fin, &mut slots)?;
+        let steady = compile(&steady_ops, &self.model, layout, &at, fin, &mut slots)?;
+        self.launcher.rewrite(&self.gpu, &slots)?;
+        (self.first, self.steady, self.dt) = (first, steady, dt);
+        // Verlet's acceleration does not depend on dt; BDF2's history does.
+        self.carried &= !self.kind.is_projective();
         self.gpu.check()
     }
 
@@ -248,10 +306,11 @@ impl GpuSimulation {
                 let mut pass = enc
                     .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("steps"), timestamp_writes: None });
                 for _ in 0..batch {
-                    let plan = if self.accel_valid { &self.steady } else { &self.first };
+                    let plan = if self.carried { &self.steady } else { &self.first };
                     self.launcher.record(&mut pass, plan);
-                    // Only velocity Verlet carries an acceleration; the first variant evaluates it.
-                    self.accel_valid = true;
+                    // Velocity Verlet carries an acceleration and BDF2 a history;
+                    // their first variants make them.
+                    self.carried = true;
                     self.time += self.dt as f64;
                     self.step += 1;
                 }
@@ -380,6 +439,12 @@ impl GpuSimulation {
     /// Dispatches per step (after the first).
     pub fn dispatches_per_step(&self) -> usize {
         self.steady.len()
+    }
+
+    /// Force evaluations per step (after the first; projective dynamics makes none).
+    pub fn evals_per_step(&self) -> usize {
+        // Rebuilt from the plan's shape (the count does not depend on dt).
+        programs(self.kind, 1.0, 0.0).map_or(0, |(_, steady)| program::evals(&steady))
     }
 
     /// Steps recorded into one submit.

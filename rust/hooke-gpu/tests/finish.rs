@@ -36,7 +36,11 @@ fn floor_contact_and_drag_match_serial_node_by_node() {
                 sim.run(common::STEPS).expect("run");
                 got.push(("gpu", sim.positions().expect("readback")));
             } else {
-                assert_eq!(kind, IntegratorKind::Implicit, "only implicit is refused");
+                assert!(
+                    !common::on_device(kind),
+                    "{}: only the pairs without a device program are refused",
+                    kind.name()
+                );
             }
             let backend = GpuHybrid::new(&gpu, Cpu::threads(2).expect("threads"));
             let mut sim = Simulation::new(scene.clone(), kind, Box::new(backend), None).expect("sim");

@@ -52,3 +52,34 @@ fn cloth_700x500_runs_and_allocates_what_was_planned() {
     );
     assert!(rel <= common::TOLERANCE);
 }
+
+/// Projective dynamics allocates what was planned in every layout (the
+/// iterations' masses, a list's incidence under `pairs`, the control and
+/// norm partials after the fields).
+#[test]
+fn projective_allocates_what_was_planned_in_every_layout() {
+    let Some(gpu) = common::gpu() else { return };
+    let kind = IntegratorKind::Projective(hooke::ProjectiveSettings {
+        solve: hooke::GlobalSolve::Chebyshev,
+        ..hooke::ProjectiveSettings::DEFAULT
+    });
+    let tet = hooke::TetSpec::shape(hooke::hooke_mesh::Shape::Box, hooke::hooke_mesh::Resolution::Small)
+        .build::<f32>()
+        .expect("box");
+    for (scene, layouts) in
+        [(common::cloth(30, 30), &ForceLayout::ALL[..]), (tet, &[ForceLayout::Gather, ForceLayout::Pairs][..])]
+    {
+        for &layout in layouts {
+            let options = SimOptions { layout: Some(layout), ..SimOptions::default() };
+            let sim = GpuSimulation::new(&gpu, &scene, kind, options).expect("projective");
+            let planned = GpuSimulation::plan_footprint(&scene.model, kind, Some(layout)).expect("plan");
+            assert_eq!(sim.footprint(), planned, "{}", layout.name());
+            eprintln!(
+                "projective bdf2 {} nodes ({}): {:.2} MB",
+                scene.model.node_count(),
+                layout.name(),
+                planned.total() as f64 / MB
+            );
+        }
+    }
+}

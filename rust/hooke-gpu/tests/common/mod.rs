@@ -70,10 +70,22 @@ pub fn relative(got: f64, want: f64) -> f64 {
     (got - want).abs() / want.abs().max(f64::MIN_POSITIVE)
 }
 
+/// Whether `gpu` has a device program for `kind`: every integrator but
+/// implicit Euler and projective dynamics with a factorising solve (`direct`,
+/// `multigrid`); its `chebyshev` solve runs.
+pub fn on_device(kind: IntegratorKind) -> bool {
+    match kind {
+        IntegratorKind::Implicit => false,
+        IntegratorKind::Projective(p) => p.solve == hooke::GlobalSolve::Chebyshev,
+        _ => true,
+    }
+}
+
 /// Runs every integrator on both GPU backends and checks sum_y against serial.
 ///
-/// Implicit Euler has no device program: `gpu` must refuse it with a typed
-/// `Unsupported` error, and `gpu-hybrid` (a core backend) must run it.
+/// Implicit Euler and projective dynamics with its default (direct) solve
+/// have no device program: `gpu` must refuse them with a typed `Unsupported`
+/// error, and `gpu-hybrid` (a core backend) must run them.
 pub fn check_scene(name: &str, scene: &Scene<f32>) {
     let Some(gpu) = gpu() else { return };
     let mut worst = 0.0f64;
@@ -86,7 +98,7 @@ pub fn check_scene(name: &str, scene: &Scene<f32>) {
                 sim.run(STEPS).expect("gpu run");
                 results.push(("gpu", sim.positions().expect("readback").sum_f64()[1]));
             }
-            Err(GpuError::Unsupported { .. }) if kind == IntegratorKind::Implicit => {
+            Err(GpuError::Unsupported { integrator, backend: "gpu" }) if integrator == kind && !on_device(kind) => {
                 eprintln!(
                     "[{}] {name:<14} {:<9} gpu         unsupported (typed error)",
                     gpu.adapter_name(),

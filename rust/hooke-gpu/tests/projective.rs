@@ -1,0 +1,312 @@
+//! Projective dynamics with the `chebyshev` solve on `gpu` against the CPU
+//! serial backend: the same f32 scene, dt and iterations, node by node.
+//!
+//! The two cannot agree bit for bit: the residual norm that drives the
+//! Chebyshev weights is summed in another order (f32 workgroup sums on the
+//! device, f64 block sums on the CPU), the weights and the diagonal are
+//! formed in f32, and Vulkan lets a driver divide by a reciprocal. The device
+//! follows the CPU to round-off (1e-11 to 1e-7 m over the first steps), but
+//! the CPU path itself amplifies round-off over long runs at large steps:
+//! every restart of the weights is a yes/no decision on two nearly equal
+//! norms, and a few unconverged sweeps a step are not stable on stiff
+//! scenes. So the 1e-4 m bound is tested where the CPU run is well
+//! conditioned (few steps, or plain sweeps whose weights never change), and
+//! the long runs at 1/60 s and 1/30 s are held to the CPU's own spread: its
+//! distance from the same run with one node moved by 1e-7 m.
+
+mod common;
+
+use hooke::hooke_mesh::{Resolution, Shape};
+use hooke::integrator::projective::{GlobalSolve, ProjectiveSettings, Scheme};
+use hooke::{ClothSpec, Cpu, IntegratorKind, Scene, Simulation, State};
+use hooke_gpu::{ForceLayout, Gpu, GpuError, GpuSimulation, SimOptions};
+
+/// Largest node distance from the CPU allowed, m.
+const BOUND: f64 = 1e-4;
+
+/// How far beyond the CPU's own spread a long run may land (the device's
+/// round-off enters at every operation, the spread's at one node once).
+const SPREAD_FACTOR: f64 = 4.0;
+
+const FRAME: f64 = 1.0 / 60.0;
+
+fn chebyshev(scheme: Scheme, iterations: u32) -> IntegratorKind {
+    IntegratorKind::Projective(ProjectiveSettings {
+        scheme,
+        solve: GlobalSolve::Chebyshev,
+        iterations,
+        anderson: false,
+    })
+}
+
+fn box_small() -> Scene<f32> {
+    hooke::TetSpec::shape(Shape::Box, Resolution::Small).build::<f32>().expect("box")
+}
+
+/// The small box 1 cm above the floor, thrown down and sideways: it meets
+/// the floor on the first step.
+fn thrown_box(drag: f32) -> Scene<f32> {
+    let mut scene = box_small();
+    let lowest = scene.initial.pos.y.iter().copied().fold(f32::INFINITY, f32::min);
+    for y in &mut scene.initial.pos.y {
+        *y -= lowest - 0.01;
+    }
+    let n = scene.initial.node_count();
+    scene.initial.vel.x = vec![0.8; n];
+    scene.initial.vel.y = vec![-2.0; n];
+    scene.initial.vel.z = vec![0.3; n];
+    scene.model.drag = drag;
+    scene
+}
+
+/// The CPU serial run: `steps` steps at each `(dt, steps)` in turn. Sleeping
+/// is off: the device keeps every body awake.
+fn serial(scene: &Scene<f32>, kind: IntegratorKind, legs: &[(f64, u64)]) -> State<f32> {
+    let mut sim = Simulation::new(scene.clone(), kind, Box::new(Cpu::serial()), Some(legs[0].0)).expect("sim");
+    sim.set_sleep(None);
+    for &(dt, steps) in legs {
+        sim.set_dt(dt).expect("dt");
+        for _ in 0..steps {
+            sim.step();
+        }
+    }
+    sim.state().clone()
+}
+
+/// The same run on `gpu`: one simulation, its dt changed between legs.
+fn device(
+    gpu: &Gpu,
+    scene: &Scene<f32>,
+    kind: IntegratorKind,
+    legs: &[(f64, u64)],
+    layout: Option<ForceLayout>,
+) -> State<f32> {
+    let options = SimOptions { dt: Some(legs[0].0), layout, ..SimOptions::default() };
+    let mut sim = GpuSimulation::new(gpu, scene, kind, options).expect("gpu simulation");
+    for &(dt, steps) in legs {
+        sim.set_dt(dt).expect("dt");
+        sim.run(steps).expect("run");
+    }
+    sim.state().expect("readback")
+}
+
+fn describe(kind: IntegratorKind) -> String {
+    match kind {
+        IntegratorKind::Projective(p) => format!("{:<14} {:>2} iterations", p.scheme.name(), p.iterations),
+        _ => kind.name().to_string(),
+    }
+}
+
+fn fastest(state: &State<f32>) -> f32 {
+    let v = &state.vel;
+    (0..v.len()).map(|i| (v.x[i] * v.x[i] + v.y[i] * v.y[i] + v.z[i] * v.z[i]).sqrt()).fold(0.0, f32::max)
+}
+
+/// Runs both; returns the largest node distance, m (printed with the case).
+fn compare(
+    gpu: &Gpu,
+    name: &str,
+    scene: &Scene<f32>,
+    kind: IntegratorKind,
+    legs: &[(f64, u64)],
+    layout: Option<ForceLayout>,
+) -> f64 {
+    let want = serial(scene, kind, legs);
+    let got = device(gpu, scene, kind, legs, layout);
+    assert!(want.is_finite() && got.is_finite(), "{name} {}: not finite", describe(kind));
+    let diff = common::max_diff(&got.pos, &want.pos);
+    eprintln!(
+        "[{}] {name:<16} {} legs {legs:?} layout {}: max |dx| {diff:.2e} m (CPU: fastest node {:.2} m/s)",
+        gpu.adapter_name(),
+        describe(kind),
+        layout.map_or("default", ForceLayout::name),
+        fastest(&want),
+    );
+    diff
+}
+
+/// Asserts every case within the bound, listing the ones beyond it.
+fn within(cases: &[(String, f64)]) {
+    let beyond: Vec<_> = cases.iter().filter(|(_, d)| *d > BOUND).collect();
+    assert!(beyond.is_empty(), "beyond {BOUND} m: {beyond:#?}");
+}
+
+/// Two iterations are plain Jacobi sweeps (the weights start at the third),
+/// so no restart decision can differ: 60 frame steps stay within the bound.
+/// (Implicit midpoint with two sweeps a step grows on this cloth, on the CPU too.)
+#[test]
+fn plain_sweeps_agree_over_60_frame_steps_on_the_50x50_cloth() {
+    let Some(gpu) = common::gpu() else { return };
+    let scene = common::cloth(50, 50);
+    let mut cases = Vec::new();
+    for scheme in [Scheme::BackwardEuler, Scheme::Bdf2] {
+        let kind = chebyshev(scheme, 2);
+        cases.push((describe(kind), compare(&gpu, "cloth 50x50", &scene, kind, &[(FRAME, 60)], None)));
+    }
+    within(&cases);
+}
+
+/// The weights and their restarts over a few frame steps, for iteration
+/// counts with one weighted iteration (3), two (4), and many.
+#[test]
+fn weighted_iterations_agree_over_short_runs() {
+    let Some(gpu) = common::gpu() else { return };
+    let scene = common::cloth(20, 20);
+    let mut cases = Vec::new();
+    for iterations in [1, 3, 4, 10, 30] {
+        for scheme in Scheme::ALL {
+            let kind = chebyshev(scheme, iterations);
+            cases.push((describe(kind), compare(&gpu, "cloth 20x20", &scene, kind, &[(FRAME, 5)], None)));
+        }
+    }
+    within(&cases);
+}
+
+/// Floor contact (restitution, friction), drag, and BDF2's history restart
+/// at the nodes the floor moved: the box meets the floor on the first step.
+#[test]
+fn floor_contact_drag_and_history_agree() {
+    let Some(gpu) = common::gpu() else { return };
+    let mut cases = Vec::new();
+    for (name, scene) in [
+        ("thrown box", thrown_box(0.0)),
+        ("thrown box d=3", thrown_box(3.0)),
+        ("cloth 20x20 d=3", ClothSpec { drag: 3.0, ..ClothSpec::new(20, 20) }.build::<f32>().expect("cloth")),
+    ] {
+        for scheme in Scheme::ALL {
+            let kind = chebyshev(scheme, 30);
+            cases.push((format!("{name} {}", describe(kind)), compare(&gpu, name, &scene, kind, &[(FRAME, 5)], None)));
+        }
+    }
+    let want = serial(&thrown_box(0.0), chebyshev(Scheme::Bdf2, 30), &[(FRAME, 5)]);
+    assert!(want.pos.y.iter().filter(|&&y| y <= 0.0).count() > 10, "the box must reach the floor");
+    within(&cases);
+}
+
+/// Every force layout: BDF2's restart evaluates `a₀` through it, and the
+/// iterations walk the model's own springs (a grid's stencil, a list's
+/// incidence, uploaded for them under `pairs`).
+#[test]
+fn every_layout_agrees() {
+    let Some(gpu) = common::gpu() else { return };
+    let kind = chebyshev(Scheme::Bdf2, 10);
+    let mut cases = Vec::new();
+    let legs = [(FRAME, 5)];
+    for (name, scene, layouts) in [
+        ("cloth 30x30", common::cloth(30, 30), &ForceLayout::ALL[..]),
+        ("thrown box", thrown_box(0.0), &[ForceLayout::Gather, ForceLayout::Pairs][..]),
+    ] {
+        for &layout in layouts {
+            let diff = compare(&gpu, name, &scene, kind, &legs, Some(layout));
+            cases.push((format!("{name} {}", layout.name()), diff));
+        }
+    }
+    within(&cases);
+}
+
+/// A dt change rewrites the parameters only (the same simulation, no model
+/// upload) and restarts BDF2, as the core does; every leg agrees.
+#[test]
+fn a_dt_change_mid_run_agrees() {
+    let Some(gpu) = common::gpu() else { return };
+    let mut cases = Vec::new();
+    // The box's contact makes its run the more sensitive one: shorter legs.
+    for (name, scene, iterations, steps) in
+        [("cloth 20x20", common::cloth(20, 20), 10, 3), ("thrown box", thrown_box(0.0), 30, 2)]
+    {
+        let legs = [(FRAME, steps), (1.0 / 90.0, steps), (FRAME, steps)];
+        for scheme in Scheme::ALL {
+            let kind = chebyshev(scheme, iterations);
+            cases.push((format!("{name} {}", describe(kind)), compare(&gpu, name, &scene, kind, &legs, None)));
+        }
+    }
+    within(&cases);
+}
+
+/// A new state restarts BDF2 from it (one evaluation), as on the CPU.
+#[test]
+fn set_state_restarts_bdf2() {
+    let Some(gpu) = common::gpu() else { return };
+    let scene = thrown_box(0.0);
+    let kind = chebyshev(Scheme::Bdf2, 30);
+    let mid = serial(&scene, kind, &[(FRAME, 5)]);
+    let mut cpu = Simulation::new(scene.clone(), kind, Box::new(Cpu::serial()), Some(FRAME)).expect("sim");
+    cpu.set_sleep(None);
+    assert!(cpu.set_state(mid.clone()));
+    for _ in 0..5 {
+        cpu.step();
+    }
+    let options = SimOptions { dt: Some(FRAME), ..SimOptions::default() };
+    let mut sim = GpuSimulation::new(&gpu, &scene, kind, options).expect("gpu simulation");
+    sim.run(3).expect("run");
+    sim.set_state(&mid).expect("state");
+    sim.run(5).expect("run");
+    let diff = common::max_diff(&sim.state().expect("readback").pos, &cpu.state().pos);
+    eprintln!("thrown box bdf2 after set_state: max |dx| {diff:.2e} m");
+    within(&[("set_state".into(), diff)]);
+}
+
+/// Without dashpots the iterations are compiled without the dashpot terms.
+#[test]
+fn an_undamped_cloth_agrees() {
+    let Some(gpu) = common::gpu() else { return };
+    let scene = ClothSpec { damping: 0.0, ..ClothSpec::new(20, 20) }.build::<f32>().expect("cloth");
+    let mut cases = Vec::new();
+    for scheme in Scheme::ALL {
+        let kind = chebyshev(scheme, 10);
+        cases.push((describe(kind), compare(&gpu, "cloth 20x20 c=0", &scene, kind, &[(FRAME, 10)], None)));
+    }
+    within(&cases);
+}
+
+/// 60 steps of 1/60 s and of 1/30 s: finite, and as close to the CPU as the
+/// CPU is to itself with one node moved by 1e-7 m (or within the bound).
+fn long_runs(name: &str, scene: &Scene<f32>, iterations: u32, schemes: &[Scheme]) {
+    let Some(gpu) = common::gpu() else { return };
+    let mut moved = scene.clone();
+    moved.initial.pos.y[scene.initial.node_count() / 2 + 7] += 1e-7;
+    let mut beyond = Vec::new();
+    for dt in [FRAME, 1.0 / 30.0] {
+        for &scheme in schemes {
+            let kind = chebyshev(scheme, iterations);
+            let legs = [(dt, 60)];
+            let diff = compare(&gpu, name, scene, kind, &legs, None);
+            let spread = common::max_diff(&serial(&moved, kind, &legs).pos, &serial(scene, kind, &legs).pos);
+            eprintln!(
+                "    {name} {} dt 1/{:.0}: gpu vs cpu {diff:.2e} m, cpu vs cpu with a node moved 1e-7 m {spread:.2e} m",
+                describe(kind),
+                1.0 / dt
+            );
+            if diff > BOUND.max(SPREAD_FACTOR * spread) {
+                beyond.push((describe(kind), dt, diff, spread));
+            }
+        }
+    }
+    assert!(beyond.is_empty(), "beyond {BOUND} m and {SPREAD_FACTOR}x the CPU's spread: {beyond:#?}");
+}
+
+#[test]
+fn long_runs_of_the_50x50_cloth_stay_within_the_cpus_spread() {
+    long_runs("cloth 50x50", &common::cloth(50, 50), 60, &Scheme::ALL);
+}
+
+#[test]
+fn long_runs_of_the_small_box_stay_within_the_cpus_spread() {
+    long_runs("box small", &box_small(), 30, &Scheme::ALL);
+}
+
+#[test]
+fn factorising_solves_are_unsupported_naming_the_pair() {
+    let Some(gpu) = common::gpu() else { return };
+    let scene = common::cloth(10, 10);
+    for solve in [GlobalSolve::Direct, GlobalSolve::Multigrid] {
+        let kind = IntegratorKind::Projective(ProjectiveSettings { solve, ..ProjectiveSettings::DEFAULT });
+        let err = GpuSimulation::new(&gpu, &scene, kind, SimOptions::default()).unwrap_err();
+        assert_eq!(err, GpuError::Unsupported { integrator: kind, backend: "gpu" });
+        assert_eq!(
+            err.to_string(),
+            format!("the projective ({} solve) integrator does not run on the gpu backend", solve.name())
+        );
+        assert!(matches!(GpuSimulation::plan_footprint(&scene.model, kind, None), Err(GpuError::Unsupported { .. })));
+    }
+}
