@@ -13,7 +13,7 @@ use std::any::Any;
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
-use hooke::{Backend, Cpu, IntegratorKind, Layout, Model, Real, Scene};
+use hooke::{Backend, Cpu, GlobalSolve, IntegratorKind, Layout, Model, Real, Scene};
 use hooke_gpu::{ForceLayout, Gpu, GpuError, GpuHybrid, GpuOptions, GpuSimulation, SimOptions};
 
 use crate::bench::{BenchArgs, Record, Run, Timing};
@@ -42,12 +42,18 @@ pub fn adapter_for(backend: &str) -> Option<String> {
 }
 
 /// Whether `kind` at scalar `T` cannot run on `backend` (the GPU backends run
-/// f32; `gpu` has no device program for implicit Euler or projective
-/// dynamics, and `gpu-hybrid` evaluates spring forces on the device, which
-/// projective dynamics does not use).
+/// f32; `gpu` has no device program for implicit Euler or for projective
+/// dynamics with a factorising solve, `direct` or `multigrid`, only for its
+/// `chebyshev` solve; `gpu-hybrid` evaluates spring forces on the device,
+/// which projective dynamics does not use).
 pub fn unsupported<T: Real>(kind: IntegratorKind, backend: &str) -> bool {
+    let device_program = match kind {
+        IntegratorKind::Implicit => false,
+        IntegratorKind::Projective(p) => p.solve == GlobalSolve::Chebyshev,
+        _ => true,
+    };
     match backend {
-        "gpu" => T::NAME != "f32" || kind == IntegratorKind::Implicit || kind.is_projective(),
+        "gpu" => T::NAME != "f32" || !device_program,
         "gpu-hybrid" => T::NAME != "f32" || kind.is_projective(),
         _ => false,
     }
@@ -57,7 +63,7 @@ fn unsupported_error<T: Real>(kind: IntegratorKind, backend: &str) -> CliError {
     if T::NAME != "f32" {
         return precision_error::<T>();
     }
-    CliError::Unsupported { integrator: kind.name().into(), backend: backend.into() }
+    CliError::Unsupported { integrator: hooke_gpu::integrator_label(kind), backend: backend.into() }
 }
 
 fn precision_error<T: Real>() -> CliError {
@@ -87,7 +93,7 @@ pub fn layout_name<T: Real>(model: &Model<T>, layout: Option<Layout>) -> Result<
 fn gpu_error(backend: &str, e: GpuError) -> CliError {
     match e {
         GpuError::Unsupported { integrator, backend } => {
-            CliError::Unsupported { integrator: integrator.name().into(), backend: backend.into() }
+            CliError::Unsupported { integrator: hooke_gpu::integrator_label(integrator), backend: backend.into() }
         }
         GpuError::Layout(msg) => CliError::option("--layout", msg),
         GpuError::InvalidDt(dt) => CliError::option("--dt", format!("{dt}: must be a finite number > 0")),

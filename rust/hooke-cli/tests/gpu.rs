@@ -23,8 +23,9 @@ fn gpu_records_name_the_adapter_and_match_serial() {
     let serial = json_lines(&hooke(&[&base[..], &["--backend", "serial"]].concat()));
     for backend in ["gpu", "gpu-hybrid"] {
         let recs = json_lines(&hooke(&[&base[..], &["--backend", backend]].concat()));
-        // `all` skips the pairs a backend cannot run (implicit on gpu; projective
-        // on gpu-hybrid, whose device work is a force evaluation projective never makes).
+        // `all` skips the pairs a backend cannot run (implicit on gpu, and projective
+        // with its default direct solve; projective on gpu-hybrid, whose device work
+        // is a force evaluation projective never makes).
         let want = if backend == "gpu" { serial.len() - 2 } else { serial.len() - 1 };
         assert_eq!(recs.len(), want, "{backend}");
         for r in &recs {
@@ -55,6 +56,45 @@ fn gpu_records_name_the_adapter_and_match_serial() {
     }
 }
 
+/// Projective dynamics with the `chebyshev` solve runs on the device, every
+/// scheme, and its sums match serial over a few steps at the scene's step.
+#[test]
+fn projective_chebyshev_runs_on_gpu_and_matches_serial() {
+    if !have_gpu() {
+        return;
+    }
+    for scheme in ["backward-euler", "bdf2", "midpoint"] {
+        let base = [
+            "bench",
+            "--size",
+            "20x20",
+            "--integrator",
+            "projective",
+            "--global-solve",
+            "chebyshev",
+            "--scheme",
+            scheme,
+            "--iterations",
+            "12",
+            "--steps",
+            "3",
+            "--check-steps",
+            "20",
+            "--json",
+        ];
+        let serial = json_lines(&hooke(&[&base[..], &["--backend", "serial"]].concat()));
+        let gpu = json_lines(&hooke(&[&base[..], &["--backend", "gpu"]].concat()));
+        assert_eq!((serial.len(), gpu.len()), (1, 1), "{scheme}");
+        let (s, g) = (&serial[0], &gpu[0]);
+        assert_eq!(g["backend"], "gpu");
+        assert_eq!(g["global_solve"], "chebyshev");
+        assert_eq!(g["scheme"], scheme);
+        assert_eq!(g["force_evals_per_step"], s["force_evals_per_step"], "{g}");
+        let (got, want) = (g["sum_y"].as_f64().unwrap(), s["sum_y"].as_f64().unwrap());
+        assert!(((got - want) / want).abs() <= 1e-5, "{scheme}: {got} vs {want}");
+    }
+}
+
 #[test]
 fn unsupported_gpu_pairs_exit_2_when_named() {
     if !have_gpu() {
@@ -62,6 +102,14 @@ fn unsupported_gpu_pairs_exit_2_when_named() {
     }
     for (args, needle) in [
         (&["bench", "--backend", "gpu", "--integrator", "implicit"][..], "does not run on the gpu backend"),
+        (
+            &["bench", "--backend", "gpu", "--integrator", "projective"][..],
+            "the projective (direct solve) integrator does not run on the gpu backend",
+        ),
+        (
+            &["bench", "--backend", "gpu", "--integrator", "projective", "--global-solve", "multigrid"][..],
+            "the projective (multigrid solve) integrator does not run on the gpu backend",
+        ),
         (&["bench", "--backend", "gpu", "--precision", "f64"][..], "--precision"),
         (&["bench", "--backend", "gpu-hybrid", "--precision", "f64"][..], "--precision"),
         (&["bench", "--backend", "gpu", "--layout", "colored"][..], "--layout"),
