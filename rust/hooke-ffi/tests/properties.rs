@@ -266,7 +266,8 @@ fn check_error(what: &str, e: &HookeError, gpu_involved: bool) -> Result<(), Tes
         HookeError::GpuUnavailable { reason } => {
             prop_assert!(gpu_involved && !reason.is_empty(), "{what}: {e}")
         }
-        HookeError::Internal { .. } => prop_assert!(false, "{what}: {e}"),
+        // No call here reads the method table, and a panic is a bug.
+        HookeError::NoMethod { .. } | HookeError::Internal { .. } => prop_assert!(false, "{what}: {e}"),
     }
     prop_assert!(!e.to_string().is_empty());
     Ok(())
@@ -384,7 +385,7 @@ fn tally_error(e: &HookeError) {
         HookeError::InvalidConfig { .. } => &TALLY.invalid,
         HookeError::Unstable { .. } => &TALLY.unstable,
         HookeError::GpuUnavailable { .. } => &TALLY.gpu_unavailable,
-        HookeError::Internal { .. } => return,
+        HookeError::NoMethod { .. } | HookeError::Internal { .. } => return,
     };
     counter.fetch_add(1, Ordering::Relaxed);
 }

@@ -39,12 +39,6 @@ pub enum TimeStep {
 /// before the state counts as running away.
 pub const RUNAWAY_FACTOR: f64 = 10.0;
 
-/// The largest strain `|l/L − 1|` a projective integrator's state may reach
-/// before it counts as unstable: a spring at twice its length, or collapsed.
-/// (Resting tet bodies of the published soft material reach 0.5-0.65 with
-/// explicit Euler at 1e-4 s; the cloth stays below 0.1.)
-pub const MAX_STRAIN: f64 = 1.0;
-
 /// A physical ceiling on node speeds: no node's kinetic energy can exceed the
 /// energy the scene can release, `E₀ + M |g| Δh(t)` (initial kinetic plus
 /// elastic energy, plus the work gravity can do on the whole mass falling
@@ -157,6 +151,8 @@ pub struct Simulation<T: Real> {
     /// The scene's stiffest mode, computed on first need (auto dt, a blow-up).
     spectrum: OnceLock<Spectrum>,
     guard: Guard,
+    /// How far a spring may stretch before a projective state counts as unstable.
+    strain_limit: crate::strain::StrainLimit,
     /// The nodes and springs steps work on (awake bodies, pinned nodes left out).
     active: ActiveSet,
     /// Whether the other state buffer holds the current one's values at the
@@ -192,6 +188,7 @@ impl<T: Real> Simulation<T> {
     ) -> Result<Self, SimError> {
         let initial = scene.initial.clone();
         let guard = Guard::new(&scene.model, &initial);
+        let strain_limit = crate::strain::StrainLimit::new(&scene.model);
         let active = ActiveSet::all(&scene.model);
         let rest = vec![Rest::default(); scene.model.bodies.len()];
         let mut sim = Self {
@@ -208,6 +205,7 @@ impl<T: Real> Simulation<T> {
             dt: T::ZERO,
             time_step,
             spectrum: OnceLock::new(),
+            strain_limit,
             guard,
         };
         sim.set_time_step(time_step)?;
@@ -454,13 +452,15 @@ impl<T: Real> Simulation<T> {
                 .all(|c| c[r.clone()].iter().all(|v| v.is_finite()))
         });
         // Projective steps stay finite at any dt; too few iterations to hold
-        // the springs show as a spring far from its rest length instead (one
-        // spring pass). Linearised implicit Euler overshoots that far for a
-        // step or two at very large dt and then settles, so it is not checked.
+        // the springs show as a spring stretched past anything the scene's
+        // load can do instead ([`crate::strain::StrainLimit`], one spring
+        // pass). Linearised implicit Euler overshoots for a step or two at
+        // very large dt and then settles, so it is not checked.
         let strained = || {
-            self.integrator.kind().is_projective()
-                && !self.active.is_empty()
-                && !(crate::strain::max_strain(&self.scene.model, &s.pos) <= MAX_STRAIN)
+            self.integrator.kind().is_projective() && !self.active.is_empty() && {
+                let worst = self.strain_limit.worst_ratio(&self.scene.model, &s.pos);
+                worst.is_nan() || worst > 1.0
+            }
         };
         if finite && !self.guard.runaway(s, &self.active) && !strained() {
             Ok(())
@@ -540,6 +540,7 @@ impl<T: Real> Simulation<T> {
             self.spectrum = old_spectrum;
             return Err(e);
         }
+        self.strain_limit = crate::strain::StrainLimit::new(&self.scene.model);
         if self.scene.initial.node_count() == self.states[self.cur].node_count() {
             self.states[self.cur].accel_valid = false;
             self.rebase_runaway_check();

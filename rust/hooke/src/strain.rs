@@ -1,7 +1,13 @@
 //! The largest strain `|l/L − 1|` of a state's springs: how far the worst
 //! spring is from its rest length. Implicit integrators stay finite at any
-//! step, so a state can be wrong without blowing up; a spring stretched to
-//! twice its length (or collapsed) is how that shows.
+//! step, so a state can be wrong without blowing up; a spring stretched far
+//! beyond anything the scene's load can do is how that shows.
+//!
+//! What counts as too far depends on the scene: the benchmark cloth keeps
+//! `k` fixed while its spacing shrinks, so near its pins the 200x200 cloth
+//! stretches to 2.5 times the rest length even with explicit Euler at its
+//! auto step (strain 1.5), the 50x50 one only by 10%. [`StrainLimit`] bounds
+//! each spring by what twice the whole scene's weight could stretch it.
 
 use crate::model::{GridSprings, SpringParams, Springs};
 use crate::simd::multiversion;
@@ -30,7 +36,57 @@ pub fn max_strain<T: Real>(model: &Model<T>, pos: &Vec3s<T>) -> f64 {
     }
 }
 
+/// Per-spring strain bounds: `max(1, 2 W / (k L))`, with `W` the weight of
+/// every free node, so no spring may stretch past double its length or past
+/// what twice the scene's weight hanging from it would do.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StrainLimit {
+    weight: f64,
+}
+
+impl StrainLimit {
+    pub fn new<T: Real>(model: &Model<T>) -> Self {
+        let g = model.gravity.iter().map(|c| c.to_f64().powi(2)).sum::<f64>().sqrt();
+        let mass: f64 =
+            (0..model.node_count()).filter(|&i| model.node_inv_mass[i] > T::ZERO).map(|i| model.node_mass[i]).sum();
+        Self { weight: mass * g }
+    }
+
+    /// The bound of a spring of stiffness `k` and rest length `rest`.
+    pub fn of(&self, k: f64, rest: f64) -> f64 {
+        let load = if k > 0.0 && rest > 0.0 { 2.0 * self.weight / (k * rest) } else { 0.0 };
+        load.max(1.0)
+    }
+
+    /// The largest `strain / bound` over the springs at `pos` (NaN if a length is NaN).
+    pub fn worst_ratio<T: Real>(&self, model: &Model<T>, pos: &Vec3s<T>) -> f64 {
+        match &model.springs {
+            Springs::Grid(g) => grid_by_family(g, pos, |p| self.of(p.k.to_f64(), p.rest.to_f64())),
+            Springs::List(l) => {
+                let mut worst = 0.0f64;
+                for s in 0..l.len() {
+                    let (a, b) = (l.a[s] as usize, l.b[s] as usize);
+                    let d = [pos.x[b] - pos.x[a], pos.y[b] - pos.y[a], pos.z[b] - pos.z[a]];
+                    let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).to_f64().sqrt();
+                    let rest = l.rest[s].to_f64();
+                    let e = (len / rest - 1.0).abs() / self.of(l.k[s].to_f64(), rest);
+                    if e.is_nan() {
+                        return f64::NAN;
+                    }
+                    worst = worst.max(e);
+                }
+                worst
+            }
+        }
+    }
+}
+
 fn grid<T: Real>(g: &GridSprings<T>, pos: &Vec3s<T>) -> f64 {
+    grid_by_family(g, pos, |_| 1.0)
+}
+
+/// The largest strain over a grid's families, each divided by `scale(family)`.
+fn grid_by_family<T: Real>(g: &GridSprings<T>, pos: &Vec3s<T>, scale: impl Fn(&SpringParams<T>) -> f64) -> f64 {
     let (w, h) = (g.w, g.h);
     // (di, dj, family) of the springs going right and down from each node.
     let families: [(usize, usize, isize, &SpringParams<T>); 6] = [
@@ -68,7 +124,8 @@ fn grid<T: Real>(g: &GridSprings<T>, pos: &Vec3s<T>) -> f64 {
         if !(lo.is_finite() && hi.is_finite()) {
             return f64::NAN;
         }
-        worst = worst.max(hi.sqrt() / rest - 1.0).max(1.0 - lo.sqrt() / rest);
+        let sc = scale(p);
+        worst = worst.max((hi.sqrt() / rest - 1.0) / sc).max((1.0 - lo.sqrt() / rest) / sc);
     }
     worst
 }
@@ -94,7 +151,8 @@ fn length2_range_body<T: Real>(a: [&[T]; 3], b: [&[T]; 3]) -> (T, T) {
         // Selects keep the lanes branch-free; a NaN is carried apart.
         lo[lane] = if l2 < lo[lane] { l2 } else { lo[lane] };
         hi[lane] = if l2 > hi[lane] { l2 } else { hi[lane] };
-        nan += l2 - l2;
+        // `l2 · 0` is 0 for finite lengths and NaN for NaN or infinite ones.
+        nan += l2 * T::ZERO;
     }
     let l = lo.iter().copied().fold(big, |m, v| if v < m { v } else { m });
     let h = hi.iter().copied().fold(T::ZERO, |m, v| if v > m { v } else { m });
@@ -120,6 +178,17 @@ mod tests {
         let listed = max_strain(&list, &pos);
         assert!((grid - listed).abs() < 1e-12, "{grid} vs {listed}");
         assert!((grid - 0.5).abs() < 1e-12, "strain {grid}");
+        // The 6x4 cloth's limit: 2 · 0.1 kg/m² · 1 m · 0.667 m · 9.81 / (50 N/m · 1/6 m) = 0.157, so 1.
+        let limit = StrainLimit::new(&scene.model);
+        assert!((limit.of(50.0, 1.0 / 6.0) - 1.0).abs() < 1e-12);
+        assert!((limit.worst_ratio(&scene.model, &pos) - 0.5).abs() < 1e-12);
+        assert!((limit.worst_ratio(&list, &pos) - 0.5).abs() < 1e-12);
+        // A finer cloth under the same load: 2 W / (k L) = 2 · 0.0667 · 9.81 / (50 / 99) = 2.59.
+        let fine = ClothSpec::new(100, 67).build::<f64>().unwrap();
+        let l = StrainLimit::new(&fine.model);
+        let free = (0..fine.model.node_count()).filter(|&i| fine.model.node_inv_mass[i] > 0.0);
+        let w = free.map(|i| fine.model.node_mass[i]).sum::<f64>() * 9.81;
+        assert!((l.of(50.0, 1.0 / 99.0) - 2.0 * w * 99.0 / 50.0).abs() < 1e-9);
         pos.y[0] = f64::NAN;
         assert!(max_strain(&scene.model, &pos).is_nan());
     }

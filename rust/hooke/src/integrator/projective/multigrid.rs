@@ -112,6 +112,89 @@ impl<T: Real> Csr<T> {
     }
 }
 
+/// A square matrix by diagonals: `out_i = Σ_d coef_d[i] v[i + d]`. The
+/// coarse levels of a grid are grids too, so their Galerkin matrices have a
+/// fixed set of index offsets (a 5x5 stencil): stored so, every product is
+/// a few dozen contiguous runs the compiler vectorises, instead of a sparse
+/// row walk with three scattered loads per entry.
+#[derive(Clone, Debug, Default)]
+struct Diagonals<T> {
+    offsets: Vec<isize>,
+    /// One coefficient per row and offset (0 where the row has no such entry).
+    coef: Vec<Vec<T>>,
+    n: usize,
+}
+
+impl<T: Real> Diagonals<T> {
+    fn from_csr(a: &Csr<T>) -> Self {
+        let n = a.rows();
+        let mut offsets: Vec<isize> = Vec::new();
+        for i in 0..n {
+            for &j in a.row(i).0 {
+                let d = j as isize - i as isize;
+                if let Err(p) = offsets.binary_search(&d) {
+                    offsets.insert(p, d);
+                }
+            }
+        }
+        let mut coef = vec![vec![T::ZERO; n]; offsets.len()];
+        // Row i scatters into column i of the diagonal its entries lie on.
+        #[allow(clippy::needless_range_loop)]
+        for i in 0..n {
+            let (cols, vals) = a.row(i);
+            for (&j, &v) in cols.iter().zip(vals) {
+                let d = j as isize - i as isize;
+                let k = offsets.binary_search(&d).expect("collected above");
+                coef[k][i] += v;
+            }
+        }
+        Self { offsets, coef, n }
+    }
+
+    fn bytes(&self) -> usize {
+        self.coef.len() * self.n * size_of::<T>()
+    }
+
+    /// `out = A v` at rows `rows`.
+    fn apply(&self, rows: Range<usize>, v: &Vec3s<T>, out: [&mut [T]; 3]) {
+        let [ox, oy, oz] = out;
+        for o in [&mut *ox, &mut *oy, &mut *oz] {
+            o.fill(T::ZERO);
+        }
+        for (d, c) in self.offsets.iter().zip(&self.coef) {
+            // Rows whose column i + d exists.
+            let lo = rows.start.max((-d).max(0) as usize);
+            let hi = rows.end.min((self.n as isize - d.max(&0)) as usize);
+            if lo >= hi {
+                continue;
+            }
+            let (j0, j1) = ((lo as isize + d) as usize, (hi as isize + d) as usize);
+            let (k0, k1) = (lo - rows.start, hi - rows.start);
+            diagonal_run(
+                [&mut ox[k0..k1], &mut oy[k0..k1], &mut oz[k0..k1]],
+                &c[lo..hi],
+                [&v.x[j0..j1], &v.y[j0..j1], &v.z[j0..j1]],
+            );
+        }
+    }
+}
+
+crate::simd::multiversion! {
+    /// `o += c v` along one diagonal.
+    fn diagonal_run<T: Real>(o: [&mut [T]; 3], c: &[T], v: [&[T]; 3]) => diagonal_body
+}
+
+#[inline(always)]
+fn diagonal_body<T: Real>(o: [&mut [T]; 3], c: &[T], v: [&[T]; 3]) {
+    for (oc, vc) in o.into_iter().zip(v) {
+        let n = oc.len();
+        let (c, vc) = (&c[..n], &vc[..n]);
+        for k in 0..n {
+            oc[k] += c[k] * vc[k];
+        }
+    }
+}
+
 /// Bilinear prolongation weights of fine index `i` on a coarse axis of `nc` nodes.
 fn axis_weights(i: usize, nc: usize) -> [(usize, f64); 2] {
     if i.is_multiple_of(2) {
@@ -149,7 +232,7 @@ fn prolongation<T: Real>(w: usize, h: usize, zero_rows: &[bool]) -> (Csr<T>, usi
 /// One level of the hierarchy.
 struct Level<T> {
     /// This level's matrix; None at the fine level, whose operator is the stencil.
-    a: Option<Csr<T>>,
+    a: Option<Diagonals<T>>,
     /// `ω / D_i`: the damped Jacobi step (0 at pinned nodes).
     step: Vec<T>,
     /// Prolongation from the next coarser level (rows: this level's nodes).
@@ -216,7 +299,7 @@ impl<T: Real> Multigrid<T> {
                 })
                 .collect();
             let level = Level {
-                a: if fine { None } else { Some(std::mem::take(&mut a)) },
+                a: if fine { None } else { Some(Diagonals::from_csr(&a)) },
                 step,
                 p,
                 r,
@@ -402,7 +485,7 @@ impl<T: Real> Multigrid<T> {
 }
 
 /// `out = A e` at rows `rows`: the stencil at the fine level (`a` None), assembled rows above it.
-fn apply<T: Real>(op: &Operator<T>, a: Option<&Csr<T>>, rows: Range<usize>, e: &Vec3s<T>, out: [&mut [T]; 3]) {
+fn apply<T: Real>(op: &Operator<T>, a: Option<&Diagonals<T>>, rows: Range<usize>, e: &Vec3s<T>, out: [&mut [T]; 3]) {
     match a {
         None => {
             let [ox, oy, oz] = out;
@@ -416,7 +499,7 @@ fn apply<T: Real>(op: &Operator<T>, a: Option<&Csr<T>>, rows: Range<usize>, e: &
                 }
             }
         }
-        Some(a) => gather_rows(a, rows, e, out),
+        Some(a) => a.apply(rows, e, out),
     }
 }
 
