@@ -25,13 +25,20 @@ use crate::{ActiveSet, Model, Real, State, Vec3s};
 ///   the backend, so it runs in every backend and threaded results are
 ///   bit-identical to serial ones. The force `f₀` is one backend evaluation.
 /// - Pinned nodes are constrained: their `Δv` is zero and they drop out of `A`.
-/// - Jacobi-preconditioned CG, warm-started from the last step's `Δv` (scaled
-///   to the new `dt`), stopping at a fixed relative residual (`tolerance`, in
-///   the `D⁻¹` norm) or after `max_iterations`. Dot products are summed per
-///   block in f64 and added in block order (deterministic).
+/// - CG preconditioned by the inverse 3x3 diagonal blocks of `A` (block
+///   Jacobi: a spring's stiffness is along its direction, which plain Jacobi
+///   ignores), warm-started from the last step's `Δv` (scaled to the new
+///   `dt`), stopping at a relative residual (`tolerance`, in the `B⁻¹` norm)
+///   or after `max_iterations`. Dot products are summed per block in f64 and
+///   added in block order (deterministic).
+/// - The tolerance is tied to the scheme's own error: a relative residual
+///   `ε` leaves an error of about `ε h |Δv|` in a step's positions, against
+///   the `h² |a| / 2` backward Euler commits anyway, so `ε = 1e-3` (f32)
+///   keeps the solve three orders below the scheme; f64, the precision of
+///   studies, solves to 1e-6.
 /// - No allocation after the first step: all scratch lives here.
 pub struct ImplicitEuler<T> {
-    /// Relative CG residual to stop at. Default 1e-8 in f64, 1e-5 in f32.
+    /// Relative CG residual to stop at. Default 1e-6 in f64, 1e-3 in f32.
     pub tolerance: f64,
     /// Most CG iterations per step. Default 1000.
     pub max_iterations: usize,
@@ -47,7 +54,10 @@ pub struct ImplicitEuler<T> {
     z: Vec3s<T>,
     p: Vec3s<T>,
     q: Vec3s<T>,
-    diag: Vec3s<T>,
+    /// The inverse diagonal blocks `B⁻¹` of `A`: diagonal entries (xx, yy, zz)
+    /// and off-diagonal ones (yz, xz, xy).
+    inv_diag: Vec3s<T>,
+    inv_off: Vec3s<T>,
     /// Per-block partial sums `(block start, s₁, s₂)` of the current reduction.
     partial: Mutex<Vec<(usize, f64, f64)>>,
     /// Model version and dt the warm start `dv` belongs to.
@@ -61,7 +71,7 @@ pub struct ImplicitEuler<T> {
 impl<T: Real> Default for ImplicitEuler<T> {
     fn default() -> Self {
         Self {
-            tolerance: if T::NAME == "f64" { 1e-8 } else { 1e-5 },
+            tolerance: if T::NAME == "f64" { 1e-6 } else { 1e-3 },
             max_iterations: 1000,
             grid_list: None,
             spring_u: Vec3s::default(),
@@ -72,7 +82,8 @@ impl<T: Real> Default for ImplicitEuler<T> {
             z: Vec3s::default(),
             p: Vec3s::default(),
             q: Vec3s::default(),
-            diag: Vec3s::default(),
+            inv_diag: Vec3s::default(),
+            inv_off: Vec3s::default(),
             partial: Mutex::new(Vec::new()),
             warm: None,
             last_iterations: 0,
@@ -127,20 +138,49 @@ fn gather<T: Real>(
     *out = acc;
 }
 
-/// The spring part of the diagonal of `A` at node `i`: `Σ_s [q + (p − q) u_c²]`.
+/// The inverse of `A`'s 3x3 diagonal block at node `i` of mass `m`,
+/// `m I + Σ_s [q I + (p − q) u uᵀ]` (positive definite: `p ≥ q ≥ 0`), as
+/// (xx, yy, zz) and (yz, xz, xy); inverted in f64 by cofactors.
 #[inline(always)]
-fn diagonal<T: Real>(list: &SpringList<T>, u: &Vec3s<T>, coef: &Vec3s<T>, i: usize) -> [T; 3] {
+fn inverse_block<T: Real>(list: &SpringList<T>, u: &Vec3s<T>, coef: &Vec3s<T>, i: usize, m: T) -> ([T; 3], [T; 3]) {
     let (lo, hi) = (list.offsets[i] as usize, list.offsets[i + 1] as usize);
-    let mut acc = [T::ZERO; 3];
+    let m = m.to_f64();
+    let (mut d, mut o) = ([m; 3], [0.0f64; 3]);
     for &s in &list.incidence[lo..hi] {
         let s = (s & SPRING_MASK) as usize;
-        let us = [u.x[s], u.y[s], u.z[s]];
-        let (p, q) = (coef.x[s] + coef.y[s], coef.z[s]);
+        let us = [u.x[s].to_f64(), u.y[s].to_f64(), u.z[s].to_f64()];
+        let (p, q) = ((coef.x[s] + coef.y[s]).to_f64(), coef.z[s].to_f64());
+        let pq = p - q;
         for c in 0..3 {
-            acc[c] += q + (p - q) * us[c] * us[c];
+            d[c] += q + pq * us[c] * us[c];
         }
+        o[0] += pq * us[1] * us[2];
+        o[1] += pq * us[0] * us[2];
+        o[2] += pq * us[0] * us[1];
     }
-    acc
+    // Cofactors of [[d0, o2, o1], [o2, d1, o0], [o1, o0, d2]].
+    let c = [d[1] * d[2] - o[0] * o[0], d[0] * d[2] - o[1] * o[1], d[0] * d[1] - o[2] * o[2]];
+    let e = [o[1] * o[2] - d[0] * o[0], o[0] * o[2] - d[1] * o[1], o[0] * o[1] - d[2] * o[2]];
+    let det = d[0] * c[0] + o[2] * e[2] + o[1] * e[1];
+    let inv = 1.0 / det;
+    let t = |v: f64| T::from_f64(v * inv);
+    ([t(c[0]), t(c[1]), t(c[2])], [t(e[0]), t(e[1]), t(e[2])])
+}
+
+/// `z = B⁻¹ r` for one node's block.
+#[inline(always)]
+fn precondition<T: Real>(d: [T; 3], o: [T; 3], r: [T; 3]) -> [T; 3] {
+    [
+        d[0] * r[0] + o[2] * r[1] + o[1] * r[2],
+        o[2] * r[0] + d[1] * r[1] + o[0] * r[2],
+        o[1] * r[0] + o[0] * r[1] + d[2] * r[2],
+    ]
+}
+
+/// Node `i`'s inverse block from the stored components.
+#[inline(always)]
+fn block_at<T: Real>(inv_diag: &Vec3s<T>, inv_off: &Vec3s<T>, i: usize) -> ([T; 3], [T; 3]) {
+    ([inv_diag.x[i], inv_diag.y[i], inv_diag.z[i]], [inv_off.x[i], inv_off.y[i], inv_off.z[i]])
 }
 
 /// Records one block's partial sums.
@@ -191,7 +231,19 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
             }
             _ => None,
         };
-        fit(&mut [&mut self.a0, &mut self.dv, &mut self.r, &mut self.z, &mut self.p, &mut self.q, &mut self.diag], n);
+        fit(
+            &mut [
+                &mut self.a0,
+                &mut self.dv,
+                &mut self.r,
+                &mut self.z,
+                &mut self.p,
+                &mut self.q,
+                &mut self.inv_diag,
+                &mut self.inv_off,
+            ],
+            n,
+        );
         let list: &SpringList<T> = match &model.springs {
             Springs::List(l) => l,
             Springs::Grid(_) => &self.grid_list.as_ref().expect("just set").1,
@@ -251,44 +303,49 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
         active.zero_fixed(&mut self.p);
 
         // 3. Right-hand side b = h M a₀ − h² K̂ v₀ (K̂ = −K, positive
-        //    semi-definite), the diagonal of A, Δv rescaled (warm) or zeroed,
-        //    and r = b, z = r / diag, p = z. Partials: r·z and b·(b / diag).
+        //    semi-definite), the inverse diagonal blocks B⁻¹ of A, Δv rescaled
+        //    (warm) or zeroed, and r = b, z = B⁻¹ r, p = z. Partials: r·z and b·B⁻¹b.
         let inv_mass = &model.node_inv_mass;
         {
             let (u, coef, a0) = (&self.spring_u, &self.spring_coef, &self.a0);
-            let (dvo, ro, zo, po, dgo) = (
+            let (dvo, ro, zo, po, ido, ioo) = (
                 Out::new(&mut self.dv),
                 Out::new(&mut self.r),
                 Out::new(&mut self.z),
                 Out::new(&mut self.p),
-                Out::new(&mut self.diag),
+                Out::new(&mut self.inv_diag),
+                Out::new(&mut self.inv_off),
             );
             let partial = &self.partial;
             let warm_scale = T::from_f64(warm.unwrap_or(0.0));
             backend.pass(active.nodes(), &|b: &mut Block| {
                 let r = b.range();
                 let start = r.start;
-                let [dv, rr, zz, pp, dg] = b.split([&dvo, &ro, &zo, &po, &dgo]);
+                let [dv, rr, zz, pp, id, io] = b.split([&dvo, &ro, &zo, &po, &ido, &ioo]);
                 let (mut rz, mut bb) = (0.0f64, 0.0f64);
                 for (j, i) in r.enumerate() {
                     let m = T::ONE / inv_mass[i];
                     let mut kv = [T::ZERO; 3];
                     gather(list, u, coef, false, v0, i, &mut kv);
-                    let dd = diagonal(list, u, coef, i);
+                    let (d, o) = inverse_block(list, u, coef, i, m);
+                    let mut bv = [T::ZERO; 3];
                     for c in 0..3 {
                         // A failed step (or a reset after one) must not poison the warm start.
                         let w = warm_scale * dv[c][j];
                         dv[c][j] = if warm.is_some() && w.is_finite() { w } else { T::ZERO };
-                        let bc = h * m * comp(a0, c)[i] - kv[c];
-                        let diag = m + dd[c];
-                        let z = bc / diag;
-                        rr[c][j] = bc;
-                        dg[c][j] = diag;
-                        zz[c][j] = z;
-                        pp[c][j] = z;
-                        let bcf = bc.to_f64();
-                        bb += bcf * bcf / diag.to_f64();
-                        rz += bcf * z.to_f64();
+                        bv[c] = h * m * comp(a0, c)[i] - kv[c];
+                        rr[c][j] = bv[c];
+                        id[c][j] = d[c];
+                        io[c][j] = o[c];
+                    }
+                    let z = precondition(d, o, bv);
+                    for c in 0..3 {
+                        zz[c][j] = z[c];
+                        pp[c][j] = z[c];
+                        // b·B⁻¹b is r·z at the start.
+                        let t = bv[c].to_f64() * z[c].to_f64();
+                        bb += t;
+                        rz += t;
                     }
                 }
                 push(partial, start, rz, bb);
@@ -298,10 +355,10 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
         let tol2 = self.tolerance * self.tolerance * bnorm;
         let mut iterations = 0;
 
-        // 3b. Warm start: r = b − A Δv, z = r / diag, p = z (Δv is complete now).
+        // 3b. Warm start: r = b − A Δv, z = B⁻¹ r, p = z (Δv is complete now).
         if warm.is_some() {
             self.matvecs += 1;
-            let (u, coef, dv, dg) = (&self.spring_u, &self.spring_coef, &self.dv, &self.diag);
+            let (u, coef, dv, id, io) = (&self.spring_u, &self.spring_coef, &self.dv, &self.inv_diag, &self.inv_off);
             let (ro, zo, po) = (Out::new(&mut self.r), Out::new(&mut self.z), Out::new(&mut self.p));
             let partial = &self.partial;
             backend.pass(active.nodes(), &|b: &mut Block| {
@@ -313,13 +370,17 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
                     let m = T::ONE / inv_mass[i];
                     let mut ad = [T::ZERO; 3];
                     gather(list, u, coef, true, dv, i, &mut ad);
+                    let mut res = [T::ZERO; 3];
                     for c in 0..3 {
-                        let res = rr[c][j] - (m * comp(dv, c)[i] + ad[c]);
-                        rr[c][j] = res;
-                        let z = res / comp(dg, c)[i];
-                        zz[c][j] = z;
-                        pp[c][j] = z;
-                        s += res.to_f64() * z.to_f64();
+                        res[c] = rr[c][j] - (m * comp(dv, c)[i] + ad[c]);
+                        rr[c][j] = res[c];
+                    }
+                    let (d, o) = block_at(id, io, i);
+                    let z = precondition(d, o, res);
+                    for c in 0..3 {
+                        zz[c][j] = z[c];
+                        pp[c][j] = z[c];
+                        s += res[c].to_f64() * z[c].to_f64();
                     }
                 }
                 push(partial, start, s, 0.0);
@@ -360,9 +421,9 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
                 break;
             }
             let alpha = T::from_f64(rz / pq);
-            // Δv += α p, r −= α q, z = r / diag; partial r·z.
+            // Δv += α p, r −= α q, z = B⁻¹ r; partial r·z.
             {
-                let (p, q, dg) = (&self.p, &self.q, &self.diag);
+                let (p, q, id, io) = (&self.p, &self.q, &self.inv_diag, &self.inv_off);
                 let (dvo, ro, zo) = (Out::new(&mut self.dv), Out::new(&mut self.r), Out::new(&mut self.z));
                 let partial = &self.partial;
                 backend.pass(active.nodes(), &|b: &mut Block| {
@@ -371,13 +432,20 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
                     let [dv, rr, zz] = b.split([&dvo, &ro, &zo]);
                     let mut s = 0.0f64;
                     for c in 0..3 {
-                        let (p, q, dg) = (&comp(p, c)[r.clone()], &comp(q, c)[r.clone()], &comp(dg, c)[r.clone()]);
-                        let (dv, rr, zz) = (&mut *dv[c], &mut *rr[c], &mut *zz[c]);
+                        let (p, q) = (&comp(p, c)[r.clone()], &comp(q, c)[r.clone()]);
+                        let (dv, rr) = (&mut *dv[c], &mut *rr[c]);
                         for j in 0..r.len() {
                             dv[j] += alpha * p[j];
                             rr[j] -= alpha * q[j];
-                            zz[j] = rr[j] / dg[j];
-                            s += rr[j].to_f64() * zz[j].to_f64();
+                        }
+                    }
+                    for (j, i) in r.enumerate() {
+                        let (d, o) = block_at(id, io, i);
+                        let res = [rr[0][j], rr[1][j], rr[2][j]];
+                        let z = precondition(d, o, res);
+                        for c in 0..3 {
+                            zz[c][j] = z[c];
+                            s += res[c].to_f64() * z[c].to_f64();
                         }
                     }
                     push(partial, start, s, 0.0);
