@@ -46,6 +46,9 @@ pub struct AccuracyArgs {
     /// The reference's (rk4, f64) first step, s (default: half the finest step)
     #[arg(long, allow_negative_numbers = true)]
     pub reference_dt: Option<f64>,
+    /// Most halvings of the reference's step while its Richardson estimate is above 1e-11 m
+    #[arg(long, default_value_t = 3)]
+    pub reference_refinements: u32,
     /// Stop a run after this many wall seconds and list it as skipped
     #[arg(long, allow_negative_numbers = true)]
     pub max_run_seconds: Option<f64>,
@@ -340,6 +343,7 @@ pub fn run(args: &AccuracyArgs) -> Result<(), CliError> {
         threads,
         frame_ladder: args.frame_ladder,
         reference_dt: args.reference_dt,
+        reference_refinements: args.reference_refinements,
         max_run_seconds: args.max_run_seconds,
         ..AccuracyConfig::default()
     };

@@ -321,7 +321,8 @@ fn run<T: Real>(
             finite = false;
             break;
         }
-        if s % 16 == 15 && budget.is_some_and(|b| start.elapsed().as_secs_f64() > b) {
+        // (A zero budget stops after one step: the run is only listed.)
+        if (s % 16 == 15 || budget == Some(0.0)) && budget.is_some_and(|b| start.elapsed().as_secs_f64() > b) {
             break;
         }
     }
@@ -497,6 +498,9 @@ pub fn study(
             for &dt in &dts {
                 progress(&format!("{} {precision} dt {dt:.3e}", kind.label()));
                 let steps = steps_for(t_end, dt);
+                // Finer steps than one that ran out of time take longer still:
+                // one step each, listed as skipped (steps > 1 at any finer dt).
+                let budget = if points.last().is_some_and(|p: &Point| p.skipped) { Some(0.0) } else { budget };
                 let point = if precision == "f64" {
                     measure(scene, r, &springs, &reference, kind, config.threads, dt, steps, budget)?
                 } else {
@@ -624,7 +628,10 @@ fn measure<T: Real>(
         realtime_factor: dt * out.steps as f64 / out.wall_s.max(1e-12),
         iterations: per(out.iterations),
         linear_iterations: per(out.linear),
-        stable: judged && rms.is_finite(),
+        // The same test as `Simulation::check` makes of projective states.
+        stable: judged
+            && rms.is_finite()
+            && crate::strain::StrainLimit::new(&scene.model).worst_ratio(&scene.model, &out.state.pos) <= 1.0,
         skipped,
         pareto_wall: false,
         pareto_evals: false,
