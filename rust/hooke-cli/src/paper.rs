@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 use std::time::Duration;
 
 use clap::Args;
-use hooke::{IntegratorKind, Simulation};
+use hooke::{GlobalSolve, IntegratorKind, ProjectiveSettings, Scheme, Simulation};
 use serde::{Deserialize, Serialize};
 
 use crate::bench::{progress, time_steps};
@@ -78,6 +78,70 @@ pub struct Row {
     pub real_time_factor: f64,
 }
 
+/// The frame step of the large-step rows, s.
+pub const FRAME_DT: f64 = 1.0 / 60.0;
+
+/// Local/global iterations per step of the large-step rows.
+const LARGE_STEP_ITERATIONS: [u32; 2] = [3, 10];
+
+/// A large-step row: `projective` (BDF2) at [`FRAME_DT`] on `threads`.
+#[derive(Serialize)]
+pub struct LargeStepRow {
+    pub table: u32,
+    pub size: String,
+    pub nodes: usize,
+    /// `projective`; then its scheme, global solve and iterations.
+    pub integrator: String,
+    pub scheme: String,
+    pub global_solve: String,
+    pub iterations: u32,
+    pub dt: f64,
+    /// Median ms per step on `threads` (null when the run was unstable).
+    pub ms: Option<f64>,
+    /// Simulated seconds per wall second, `dt / ms` (null when unstable).
+    pub realtime_factor: Option<f64>,
+    pub stable: bool,
+}
+
+/// The scene's projective solve: the cloth's multigrid, the bodies' direct factors.
+fn large_step_settings(scene: &str, iterations: u32) -> ProjectiveSettings {
+    let solve = if scene == "cloth" { GlobalSolve::Multigrid } else { GlobalSolve::Direct };
+    ProjectiveSettings { scheme: Scheme::Bdf2, solve, iterations, anderson: true }
+}
+
+fn large_step_row(
+    table: u32,
+    size: &str,
+    scene: &hooke::Scene<f32>,
+    settings: ProjectiveSettings,
+    threads: usize,
+    args: &PaperArgs,
+) -> Result<LargeStepRow, CliError> {
+    let kind = IntegratorKind::Projective(settings);
+    let backend = scenes::make_backend::<f32>("threads", threads, None, None)?;
+    let mut sim = Simulation::new(scene.clone(), kind, backend, Some(FRAME_DT))?;
+    let budget = Some(Duration::from_secs_f64(args.budget));
+    let timed = time_steps(&mut sim, args.steps, 5, budget, &indicatif::ProgressBar::hidden());
+    let ms = match timed {
+        Ok(t) => Some(t.median_ms),
+        Err(CliError::Sim(hooke::SimError::Unstable { .. })) => None,
+        Err(e) => return Err(e),
+    };
+    Ok(LargeStepRow {
+        table,
+        size: size.to_string(),
+        nodes: scene.model.node_count(),
+        integrator: "projective".into(),
+        scheme: settings.scheme.name().into(),
+        global_solve: settings.solve.name().into(),
+        iterations: settings.iterations,
+        dt: FRAME_DT,
+        ms,
+        realtime_factor: ms.map(|m| FRAME_DT * 1e3 / m),
+        stable: ms.is_some(),
+    })
+}
+
 const PAPER_JSON: &str = include_str!("hong2016-tables.json");
 
 /// Paper column that an our backend is compared with.
@@ -139,9 +203,10 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
     let ints = [IntegratorKind::Euler, IntegratorKind::Midpoint, IntegratorKind::Rk4];
     let picked: Vec<usize> =
         (0..sizes.len()).filter(|i| wanted.as_ref().is_none_or(|w| w.contains(&sizes[*i]))).collect();
-    let cells = (picked.len() * ints.len() * backends.len()) as u64;
+    let cells = (picked.len() * (ints.len() * backends.len() + LARGE_STEP_ITERATIONS.len())) as u64;
     let overall = progress(cells, args.json, format!("paper table {}", args.table));
     let mut rows = Vec::new();
+    let mut large = Vec::new();
     for &i in &picked {
         let args_scene = SceneArgs { scene: scene.into(), size: Some(sizes[i].clone()), ..SceneArgs::default() };
         let base = args_scene.build::<f32>()?;
@@ -192,16 +257,41 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
                 real_time_factor: rt.factor,
             });
         }
+        for iterations in LARGE_STEP_ITERATIONS {
+            let settings = large_step_settings(scene, iterations);
+            overall.set_message(format!("{} projective x{iterations} at 1/60 s", sizes[i]));
+            large.push(large_step_row(args.table, &sizes[i], &base, settings, threads, args)?);
+            overall.inc(1);
+        }
     }
     overall.finish_and_clear();
     if args.json {
         for r in &rows {
             println!("{}", serde_json::to_string(r).unwrap_or_default());
         }
+        for r in &large {
+            println!("{}", serde_json::to_string(r).unwrap_or_default());
+        }
     } else {
         print_markdown(args.table, &backends, &rows);
+        print_large_steps(&large);
     }
     Ok(())
+}
+
+fn print_large_steps(rows: &[LargeStepRow]) {
+    println!("### Large steps: projective (BDF2) at dt = 1/60 s, threads\n");
+    println!("Errors at t = 1 s against a converged reference: the one-second studies in the README.\n");
+    println!("| size | nodes | global solve | iterations | ms per step | real time × |");
+    println!("|---|---:|---|---:|---:|---:|");
+    for r in rows {
+        let (ms, rt) = match (r.ms, r.realtime_factor) {
+            (Some(ms), Some(rt)) => (fmt_ms(Some(ms)), format!("{rt:.2}")),
+            _ => ("unstable".into(), "–".into()),
+        };
+        println!("| {} | {} | {} | {} | {ms} | {rt} |", r.size, r.nodes, r.global_solve, r.iterations);
+    }
+    println!();
 }
 
 fn print_markdown(table: u32, backends: &[&str], rows: &[Row]) {
