@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# GPU figures for the README, on a machine with a real GPU (issue 3). Builds
+# GPU figures for the README, on a machine with a real GPU. Builds
 # release, prints the adapter, reruns the paper's Table 1 with every backend,
 # and times `gpu` on the 700x500 cloth with many steps per submit.
 #

@@ -71,7 +71,7 @@ pub struct BenchArgs {
     pub json: bool,
 }
 
-/// One benchmark result (the `--json` contract of DESIGN §5).
+/// One benchmark result (the `--json` contract tools read).
 #[derive(Clone, Debug, Serialize)]
 pub struct Record {
     pub scene: String,

@@ -1,4 +1,4 @@
-//! The GPU backends in the CLI (issue 3).
+//! The GPU backends in the CLI.
 //!
 //! `gpu-hybrid` is a core `Backend` and goes through `make_backend` like the
 //! CPU backends. `gpu` is a device-resident simulation, not a `Backend`, so

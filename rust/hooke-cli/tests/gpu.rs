@@ -1,4 +1,4 @@
-//! The GPU backends through the `hooke` command (issue 3): records with the
+//! The GPU backends through the `hooke` command: records with the
 //! adapter's name, sums that match serial, unsupported pairs, a missing
 //! adapter. Skips with a message where no adapter exists, except under `CI=true`.
 

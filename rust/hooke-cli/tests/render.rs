@@ -1,4 +1,4 @@
-//! `hooke render` (issue 6): the PNG it writes has the asked size and shows
+//! `hooke render`: the PNG it writes has the asked size and shows
 //! the mesh where the camera puts it; bad options exit 2 naming the option;
 //! no adapter is a clear message. Skips where no adapter exists, except
 //! under `CI=true`.

@@ -1,5 +1,5 @@
 //! GPU against CPU serial: sum_y after 100 steps within 1e-5 relative, every
-//! integrator, both GPU backends (DESIGN §3: GPU results within f32 round-off).
+//! integrator, both GPU backends (GPU results agree within f32 round-off).
 
 mod common;
 

@@ -1,4 +1,4 @@
-//! DESIGN §4's reference sums for the benchmark cloth.
+//! The reference sums for the benchmark cloth.
 
 use hooke::{Backend, ClothSpec, Cpu, IntegratorKind, Real, Simulation};
 

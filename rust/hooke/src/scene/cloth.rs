@@ -1,4 +1,4 @@
-//! The paper's hanging cloth (DESIGN §4; the benchmark scene, exactly).
+//! The paper's hanging cloth (the benchmark scene, exactly as the paper builds it).
 
 use super::{Scene, SceneError, check_fits, non_negative, positive};
 use crate::model::{Body, GridSprings, SpringParams, Springs};

@@ -3,7 +3,7 @@
 //!
 //! `K` is the tangent stiffness of the springs at given positions: per spring
 //! `k uuᵀ + k max(0, 1 − L/l) (I − uuᵀ)`, which at rest (`l = L`) is the
-//! `k uuᵀ` of DESIGN §1. The geometric term is clamped at zero (a compressed
+//! `k uuᵀ` of the spring model. The geometric term is clamped at zero (a compressed
 //! spring's negative transverse stiffness lowers frequencies, it never raises
 //! the largest one), so `K` is positive semi-definite and so is `M⁻¹K` in the
 //! mass inner product. Pinned nodes (inverse mass 0) are constrained and do
