@@ -254,11 +254,13 @@ impl<T: Real> Simulation<T> {
     }
 
     /// A time step to suggest after a blow-up: the auto step for this
-    /// integrator, or a quarter of the current step if that is not smaller.
+    /// integrator, or a quarter of the current step if that is not clearly
+    /// smaller (an f32 dt of one frame rounds above the f64 frame cap, so
+    /// "smaller" alone would suggest the step that just failed).
     pub fn suggested_dt(&self) -> f64 {
         let auto = study::auto_dt(self.integrator.kind(), self.spectrum());
         let dt = self.dt();
-        if auto < dt { auto } else { dt / 4.0 }
+        if auto < 0.9 * dt { auto } else { dt / 4.0 }
     }
 
     /// Steps per blow-up check in [`Simulation::run`]: one display frame's worth.
@@ -425,6 +427,9 @@ impl<T: Real> Simulation<T> {
     /// # Errors
     /// `Unstable` when the state has become non-finite or runs away.
     pub fn run(&mut self, steps: u64) -> Result<(), SimError> {
+        if steps == 0 {
+            return self.check();
+        }
         let every = self.steps_per_check();
         let mut done = 0;
         while done < steps {
@@ -433,9 +438,10 @@ impl<T: Real> Simulation<T> {
                 self.step();
             }
             done += chunk;
+            // Once per chunk, the last one included: a frame's run is checked once.
             self.check()?;
         }
-        self.check()
+        Ok(())
     }
 
     /// Checks the state: finite, and no node faster than the scene's energy
@@ -518,7 +524,7 @@ impl<T: Real> Simulation<T> {
 }
 
 // ---------------------------------------------------------------------------
-// Added for the FFI (issue 6, rust/hooke-ffi): append-only; edit above this
+// Added for the FFI (rust/hooke-ffi): append-only; edit above this
 // block as usual, and add new FFI needs below.
 // ---------------------------------------------------------------------------
 impl<T: Real> Simulation<T> {

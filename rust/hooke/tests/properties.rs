@@ -86,6 +86,8 @@ fn one_frame<T: Real>(spec: &ClothSpec, kind: IntegratorKind, dt: f64) -> Result
         Ok(()) => prop_assert!(sim.state().is_finite(), "Ok but not finite"),
         Err(SimError::Unstable { suggested_dt, step, .. }) => {
             prop_assert!(suggested_dt.is_finite() && suggested_dt > 0.0, "suggested dt {suggested_dt}");
+            // The suggestion is a step that was not just tried.
+            prop_assert!(suggested_dt < 0.95 * sim.dt(), "suggested dt {suggested_dt} at dt {}", sim.dt());
             prop_assert!(step <= frame, "caught at step {step}, after the frame of {frame} steps");
         }
         Err(e) => prop_assert!(false, "unexpected {e}"),
