@@ -1,7 +1,7 @@
 //! `hooke paper`: the paper's Tables 1 and 3 rerun here, beside its Nexus 7 numbers.
 
 use std::collections::BTreeMap;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use clap::Args;
 use hooke::{GlobalSolve, IntegratorKind, ProjectiveSettings, Scheme, Simulation};
@@ -81,6 +81,9 @@ pub struct Row {
 /// The frame step of the large-step rows, s.
 pub const FRAME_DT: f64 = 1.0 / 60.0;
 
+/// Simulated time each large-step row runs, s.
+const LARGE_STEP_SECONDS: f64 = 1.0;
+
 /// Local/global iterations per step of the large-step rows.
 const LARGE_STEP_ITERATIONS: [u32; 2] = [3, 10];
 
@@ -96,7 +99,8 @@ pub struct LargeStepRow {
     pub global_solve: String,
     pub iterations: u32,
     pub dt: f64,
-    /// Median ms per step on `threads` (null when the run was unstable).
+    /// Mean ms per step on `threads` over the first simulated second, or
+    /// fewer steps once `--budget` is spent (null when the run was unstable).
     pub ms: Option<f64>,
     /// Simulated seconds per wall second, `dt / ms` (null when unstable).
     pub realtime_factor: Option<f64>,
@@ -120,13 +124,27 @@ fn large_step_row(
     let kind = IntegratorKind::Projective(settings);
     let backend = scenes::make_backend::<f32>("threads", threads, None, None)?;
     let mut sim = Simulation::new(scene.clone(), kind, backend, Some(FRAME_DT))?;
-    let budget = Some(Duration::from_secs_f64(args.budget));
-    let timed = time_steps(&mut sim, args.steps, 5, budget, &indicatif::ProgressBar::hidden());
-    let ms = match timed {
-        Ok(t) => Some(t.median_ms),
-        Err(CliError::Sim(hooke::SimError::Unstable { .. })) => None,
-        Err(e) => return Err(e),
-    };
+    // One simulated second from the scene's start, as the study times it: the
+    // fall, the landing and the one-off factorisation included. (A median of
+    // later steps would time the drops' bodies asleep on the floor.)
+    let steps = (LARGE_STEP_SECONDS / FRAME_DT).round() as u64;
+    let start = Instant::now();
+    let mut done = 0u64;
+    let mut stable = true;
+    while done < steps {
+        match sim.run(1) {
+            Ok(()) => done += 1,
+            Err(hooke::SimError::Unstable { .. }) => {
+                stable = false;
+                break;
+            }
+            Err(e) => return Err(e.into()),
+        }
+        if done >= 5 && start.elapsed().as_secs_f64() > args.budget {
+            break;
+        }
+    }
+    let ms = stable.then(|| start.elapsed().as_secs_f64() * 1e3 / done as f64);
     Ok(LargeStepRow {
         table,
         size: size.to_string(),
@@ -281,7 +299,10 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
 
 fn print_large_steps(rows: &[LargeStepRow]) {
     println!("### Large steps: projective (BDF2) at dt = 1/60 s, threads\n");
-    println!("Errors at t = 1 s against a converged reference: the one-second studies in the README.\n");
+    println!(
+        "Each run is the scene's first simulated second, timed whole (the factorisation included); \
+         errors at t = 1 s against a converged reference are in the README's one-second studies.\n"
+    );
     println!("| size | nodes | global solve | iterations | ms per step | real time × |");
     println!("|---|---:|---|---:|---:|---:|");
     for r in rows {

@@ -123,8 +123,19 @@ fn drop_scene_is_near_its_node_count() {
 #[test]
 fn paper_table_json_has_both_columns() {
     let out = hooke(&["paper", "--table", "1", "--sizes", "50x50", "--budget", "0", "--steps", "5", "--json"]);
-    let rows = json_lines(&out);
+    let all = json_lines(&out);
+    let (large, rows): (Vec<_>, Vec<_>) = all.iter().partition(|r| r["integrator"] == "projective");
     assert_eq!(rows.len(), 3, "euler, midpoint, rk4");
+    // The large-step rows: BDF2 with the cloth's multigrid at one frame, 3 and 10 iterations.
+    assert_eq!(large.len(), 2, "{large:?}");
+    for (r, iterations) in large.iter().zip([3, 10]) {
+        assert_eq!((r["scheme"].as_str(), r["global_solve"].as_str()), (Some("bdf2"), Some("multigrid")));
+        assert_eq!(r["iterations"], iterations);
+        assert!((r["dt"].as_f64().unwrap() - 1.0 / 60.0).abs() < 1e-12);
+        assert_eq!(r["stable"], true, "{r}");
+        let (ms, rt) = (r["ms"].as_f64().unwrap(), r["realtime_factor"].as_f64().unwrap());
+        assert!((rt * ms / 1e3 - 1.0 / 60.0).abs() < 1e-9, "{r}");
+    }
     for r in &rows {
         assert_eq!(r["springs"], 14502);
         assert_eq!(r["paper_springs"], 29004);
