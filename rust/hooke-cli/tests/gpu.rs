@@ -49,7 +49,11 @@ fn gpu_records_name_the_adapter_and_match_serial() {
         "0",
         "--json",
     ]);
-    for row in json_lines(&out) {
+    // (The large-step rows, projective on `threads`, come after the table's rows.)
+    let rows = json_lines(&out);
+    let table: Vec<_> = rows.iter().filter(|r| r["integrator"] != "projective").collect();
+    assert_eq!(table.len(), 3, "euler, midpoint, rk4: {rows:?}");
+    for row in table {
         assert!(row["adapter"].as_str().is_some_and(|a| !a.is_empty()), "{row}");
         assert!(row["ours"]["gpu"].as_f64().is_some_and(|ms| ms > 0.0), "{row}");
         assert!(row["ours"]["gpu-hybrid"].as_f64().is_some_and(|ms| ms > 0.0), "{row}");
