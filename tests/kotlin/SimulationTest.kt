@@ -254,11 +254,12 @@ class SimulationTest {
         assertFailsWith<HookeException.NoMethod> { table.recommended(ModelKind.TORUS, "small", MethodGoal.ACCURATE) }
         val bad = assertFailsWith<HookeException.InvalidConfig> { MethodTable.fromJson(METHODS_FIXTURE.replace("\"rk4\"", "\"rk5\"")) }
         assertTrue(bad.reason, bad.reason.contains("integrator"))
-        // The built-in table answers, or says it has none.
-        try {
-            recommendedMethod(ModelKind.CLOTH, "50x50", MethodGoal.ACCURATE)
-        } catch (e: HookeException.NoMethod) {
-            assertTrue(e.reason, e.reason.contains("methods.json"))
+        // The built-in table (the published studies) answers for every model, at its exact sizes.
+        val builtIn = recommendedMethod(ModelKind.CLOTH, "50x50", MethodGoal.ACCURATE)
+        assertTrue("$builtIn", builtIn.exactSize && builtIn.goalMet && builtIn.rmsErrorM > 0.0)
+        for (model in ModelKind.values()) {
+            val r = recommendedMethod(model, "", MethodGoal.REAL_TIME)
+            assertTrue("$model: $r", r.dt > 0.0 && r.realtimeFactor > 0.0)
         }
         // A choice applied to a config runs it, at the choice's dt.
         val applied = applyMethod(config(ModelKind.CLOTH, "30x30"), realtime)

@@ -276,11 +276,12 @@ final class SimulationTests: XCTestCase {
         let bad = hookeError("rk5") { _ = try MethodTable.fromJson(json: methodsFixture.replacingOccurrences(of: "\"rk4\"", with: "\"rk5\"")) }
         guard case let .InvalidConfig(reason)? = bad else { return XCTFail("\(String(describing: bad))") }
         XCTAssertTrue(reason.contains("integrator"), reason)
-        // The built-in table answers, or says it has none.
-        do {
-            _ = try recommendedMethod(model: .cloth, resolution: "50x50", goal: .accurate)
-        } catch let HookeError.NoMethod(reason) {
-            XCTAssertTrue(reason.contains("methods.json"), reason)
+        // The built-in table (the published studies) answers for every model, at its exact sizes.
+        let builtIn = try recommendedMethod(model: .cloth, resolution: "50x50", goal: .accurate)
+        XCTAssertTrue(builtIn.exactSize && builtIn.goalMet && builtIn.rmsErrorM > 0, "\(builtIn)")
+        for model in [ModelKind.cloth, .box, .sphere, .torus, .drop] {
+            let r = try recommendedMethod(model: model, resolution: "", goal: .realTime)
+            XCTAssertTrue(r.dt > 0 && r.realtimeFactor > 0, "\(model): \(r)")
         }
         // A choice applied to a config runs it, at the choice's dt.
         let applied = applyMethod(config: config(.cloth, "30x30"), choice: realtime)

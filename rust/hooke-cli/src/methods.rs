@@ -45,7 +45,7 @@ pub struct MethodsArgs {
     /// Write the table here instead of printing it
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// The machine the studies ran on (default: this one's CPU and core count)
+    /// The machine the studies ran on (default: the one their JSON names, else this one)
     #[arg(long)]
     pub machine: Option<String>,
 }
@@ -120,13 +120,14 @@ struct Study {
     nodes: usize,
     t_end: f64,
     threads: Option<usize>,
+    machine: Option<String>,
     methods: MethodsOut,
 }
 
 /// The table of the given studies.
 pub fn table(studies: &[PathBuf], machine: Option<&str>) -> Result<Table, CliError> {
     let mut scenes = Vec::new();
-    let (mut t_end, mut threads) = (None, None);
+    let (mut t_end, mut threads, mut ran_on) = (None, None, None);
     for path in studies {
         let text = std::fs::read_to_string(path).map_err(|e| io(path, e))?;
         let s: Study = serde_json::from_str(&text).map_err(|e| parse_error(path, e))?;
@@ -141,13 +142,14 @@ pub fn table(studies: &[PathBuf], machine: Option<&str>) -> Result<Table, CliErr
         }
         t_end = Some(s.t_end);
         threads = threads.or(s.threads);
+        ran_on = ran_on.or(s.machine);
         scenes.retain(|e: &Entry| !(e.model == s.scene && e.resolution == s.size));
         scenes.push(Entry { model: s.scene, resolution: s.size, nodes: s.nodes, methods: s.methods });
     }
     sort(&mut scenes);
     Ok(Table {
         generated_by: "hooke methods".into(),
-        machine: machine.map_or_else(this_machine, str::to_string),
+        machine: machine.map(str::to_string).or(ran_on).unwrap_or_else(this_machine),
         threads: threads.unwrap_or(1),
         t_end: t_end.unwrap_or(1.0),
         scenes,

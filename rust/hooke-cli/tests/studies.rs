@@ -199,3 +199,30 @@ fn bad_study_options_exit_2_naming_the_option() {
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
 }
+
+/// The method table the FFI builds in is what `hooke methods` makes of the
+/// published studies (docs/study/*/accuracy.json), byte for byte.
+#[test]
+fn built_in_method_table_matches_the_published_studies() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut studies: Vec<String> = std::fs::read_dir(root.join("docs/study"))
+        .expect("docs/study holds the published studies")
+        .filter_map(|e| {
+            let p = e.ok()?.path().join("accuracy.json");
+            p.is_file().then(|| p.display().to_string())
+        })
+        .collect();
+    studies.sort();
+    assert!(studies.len() >= 3, "published studies: {studies:?}");
+    let mut args = vec!["methods"];
+    args.extend(studies.iter().map(String::as_str));
+    let out = hooke(&args);
+    assert!(out.status.success(), "hooke methods: {}", String::from_utf8_lossy(&out.stderr));
+    let regenerated = String::from_utf8_lossy(&out.stdout);
+    let table = root.join("rust/hooke-ffi/methods.json");
+    let built_in = std::fs::read_to_string(&table).unwrap_or_else(|e| panic!("{}: {e}", table.display()));
+    assert!(
+        regenerated == built_in,
+        "rust/hooke-ffi/methods.json is stale: regenerate it with `hooke methods docs/study/*/accuracy.json --out rust/hooke-ffi/methods.json`"
+    );
+}

@@ -16,9 +16,10 @@ use crate::config::{GlobalSolve, Integrator, MAX_ITERATIONS, ModelKind, SceneCon
 use crate::error::{HookeError, Result, guarded};
 
 /// The table built into the library: `methods.json` beside this crate's
-/// Cargo.toml, as the study writes it. None is built in until that file
-/// exists; then this becomes `Some(include_str!("../methods.json"))`.
-const BUILT_IN: Option<&str> = None;
+/// Cargo.toml, written by `hooke methods` from the published one-second
+/// studies (a test in hooke-cli checks it against them). An `Option` so a
+/// build without a table stays possible: then every lookup is `NoMethod`.
+const BUILT_IN: Option<&str> = Some(include_str!("../methods.json"));
 
 /// What a new scene is opened for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, uniffi::Enum)]
