@@ -84,6 +84,9 @@ pub const FRAME_DT: f64 = 1.0 / 60.0;
 /// Simulated time each large-step row runs, s.
 const LARGE_STEP_SECONDS: f64 = 1.0;
 
+/// Wall time after which a large-step row stops short of its simulated second.
+const LARGE_STEP_MAX_WALL: Duration = Duration::from_secs(60);
+
 /// Local/global iterations per step of the large-step rows.
 const LARGE_STEP_ITERATIONS: [u32; 2] = [3, 10];
 
@@ -99,8 +102,8 @@ pub struct LargeStepRow {
     pub global_solve: String,
     pub iterations: u32,
     pub dt: f64,
-    /// Mean ms per step on `threads` over the first simulated second, or
-    /// fewer steps once `--budget` is spent (null when the run was unstable).
+    /// Mean ms per step on `threads` over the first simulated second (or the
+    /// steps done in a minute of wall time; null when the run was unstable).
     pub ms: Option<f64>,
     /// Simulated seconds per wall second, `dt / ms` (null when unstable).
     pub realtime_factor: Option<f64>,
@@ -119,7 +122,6 @@ fn large_step_row(
     scene: &hooke::Scene<f32>,
     settings: ProjectiveSettings,
     threads: usize,
-    args: &PaperArgs,
 ) -> Result<LargeStepRow, CliError> {
     let kind = IntegratorKind::Projective(settings);
     let backend = scenes::make_backend::<f32>("threads", threads, None, None)?;
@@ -140,7 +142,9 @@ fn large_step_row(
             }
             Err(e) => return Err(e.into()),
         }
-        if done >= 5 && start.elapsed().as_secs_f64() > args.budget {
+        // The whole second, not `--budget`: cut short, the one-off factorisation
+        // would be spread over a few steps. A cap keeps a huge scene bounded.
+        if start.elapsed() > LARGE_STEP_MAX_WALL {
             break;
         }
     }
@@ -278,7 +282,7 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
         for iterations in LARGE_STEP_ITERATIONS {
             let settings = large_step_settings(scene, iterations);
             overall.set_message(format!("{} projective x{iterations} at 1/60 s", sizes[i]));
-            large.push(large_step_row(args.table, &sizes[i], &base, settings, threads, args)?);
+            large.push(large_step_row(args.table, &sizes[i], &base, settings, threads)?);
             overall.inc(1);
         }
     }
