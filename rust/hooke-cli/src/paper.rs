@@ -84,9 +84,6 @@ pub const FRAME_DT: f64 = 1.0 / 60.0;
 /// Simulated time each large-step row runs, s.
 const LARGE_STEP_SECONDS: f64 = 1.0;
 
-/// Wall time after which a large-step row stops short of its simulated second.
-const LARGE_STEP_MAX_WALL: Duration = Duration::from_secs(60);
-
 /// Local/global iterations per step of the large-step rows.
 const LARGE_STEP_ITERATIONS: [u32; 2] = [3, 10];
 
@@ -102,8 +99,8 @@ pub struct LargeStepRow {
     pub global_solve: String,
     pub iterations: u32,
     pub dt: f64,
-    /// Mean ms per step on `threads` over the first simulated second (or the
-    /// steps done in a minute of wall time; null when the run was unstable).
+    /// Mean ms per step on `threads` over the first simulated second (null
+    /// when the run was unstable).
     pub ms: Option<f64>,
     /// Simulated seconds per wall second, `dt / ms` (null when unstable).
     pub realtime_factor: Option<f64>,
@@ -127,28 +124,17 @@ fn large_step_row(
     let backend = scenes::make_backend::<f32>("threads", threads, None, None)?;
     let mut sim = Simulation::new(scene.clone(), kind, backend, Some(FRAME_DT))?;
     // One simulated second from the scene's start, as the study times it: the
-    // fall, the landing and the one-off factorisation included. (A median of
-    // later steps would time the drops' bodies asleep on the floor.)
+    // fall, the landing and the one-off factorisation included, checked once
+    // a frame. (A median of later steps would time the drops' bodies asleep on
+    // the floor; a budget cutting it short would spread the factorisation over
+    // a few steps.)
     let steps = (LARGE_STEP_SECONDS / FRAME_DT).round() as u64;
     let start = Instant::now();
-    let mut done = 0u64;
-    let mut stable = true;
-    while done < steps {
-        match sim.run(1) {
-            Ok(()) => done += 1,
-            Err(hooke::SimError::Unstable { .. }) => {
-                stable = false;
-                break;
-            }
-            Err(e) => return Err(e.into()),
-        }
-        // The whole second, not `--budget`: cut short, the one-off factorisation
-        // would be spread over a few steps. A cap keeps a huge scene bounded.
-        if start.elapsed() > LARGE_STEP_MAX_WALL {
-            break;
-        }
-    }
-    let ms = stable.then(|| start.elapsed().as_secs_f64() * 1e3 / done as f64);
+    let ms = match sim.run(steps) {
+        Ok(()) => Some(start.elapsed().as_secs_f64() * 1e3 / steps as f64),
+        Err(hooke::SimError::Unstable { .. }) => None,
+        Err(e) => return Err(e.into()),
+    };
     Ok(LargeStepRow {
         table,
         size: size.to_string(),

@@ -24,8 +24,8 @@ pub enum HookeError {
     /// A GPU backend was asked for and cannot run here.
     #[error("GPU unavailable: {reason}")]
     GpuUnavailable { reason: String },
-    /// The method table has no answer: none is built into this library, or it
-    /// has no scene of the model asked for. Keep the config's own integrator.
+    /// The method table has no answer: it has no scene of the model asked
+    /// for. Keep the config's own integrator.
     #[error("no method: {reason}")]
     NoMethod { reason: String },
     /// A bug: a call panicked inside Rust (the panic was caught and logged).

@@ -17,9 +17,8 @@ use crate::error::{HookeError, Result, guarded};
 
 /// The table built into the library: `methods.json` beside this crate's
 /// Cargo.toml, written by `hooke methods` from the published one-second
-/// studies (a test in hooke-cli checks it against them). An `Option` so a
-/// build without a table stays possible: then every lookup is `NoMethod`.
-const BUILT_IN: Option<&str> = Some(include_str!("../methods.json"));
+/// studies (a test in hooke-cli checks it against them).
+const BUILT_IN: &str = include_str!("../methods.json");
 
 /// What a new scene is opened for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, uniffi::Enum)]
@@ -87,7 +86,7 @@ impl MethodTable {
     /// The table built into this library.
     ///
     /// # Errors
-    /// `NoMethod` when none is built in; `Internal` when it does not parse (a build bug).
+    /// `Internal` when it does not parse (a build bug).
     #[uniffi::constructor]
     pub fn built_in() -> Result<Arc<Self>> {
         guarded("MethodTable.built_in", || Ok(Arc::new(Self { table: built_in_table()?.clone() })))
@@ -126,8 +125,8 @@ impl MethodTable {
 /// (see [`MethodTable::recommended`]).
 ///
 /// # Errors
-/// `NoMethod` when no table is built in or it has no scene of the model;
-/// `InvalidConfig` for a resolution the model cannot have.
+/// `NoMethod` when the table has no scene of the model; `InvalidConfig`
+/// for a resolution the model cannot have.
 #[uniffi::export]
 pub fn recommended_method(model: ModelKind, resolution: String, goal: MethodGoal) -> Result<MethodChoice> {
     guarded("recommended_method", || built_in_table()?.recommended(model, &resolution, goal))
@@ -158,14 +157,7 @@ impl SceneConfig {
 fn built_in_table() -> Result<&'static Table> {
     static TABLE: OnceLock<Result<Table>> = OnceLock::new();
     TABLE
-        .get_or_init(|| match BUILT_IN {
-            None => Err(HookeError::NoMethod {
-                reason: "no method table is built into this library (rust/hooke-ffi/methods.json, \
-                         written by the work-precision study, was not there when it was built)"
-                    .into(),
-            }),
-            Some(json) => Table::parse(json).map_err(|e| HookeError::Internal { reason: format!("built-in {e}") }),
-        })
+        .get_or_init(|| Table::parse(BUILT_IN).map_err(|e| HookeError::Internal { reason: format!("built-in {e}") }))
         .as_ref()
         .map_err(Clone::clone)
 }
@@ -622,18 +614,13 @@ mod tests {
     }
 
     #[test]
-    fn the_built_in_table_parses_or_says_there_is_none() {
-        match (BUILT_IN, MethodTable::built_in()) {
-            (None, Err(HookeError::NoMethod { reason })) => assert!(reason.contains("methods.json"), "{reason}"),
-            (Some(_), Ok(t)) => {
-                // Every model the apps offer has a row, and each lookup answers.
-                for model in ModelKind::ALL {
-                    let r = recommended_method(model, String::new(), MethodGoal::RealTime);
-                    assert!(r.is_ok(), "{model:?}: {r:?}");
-                    assert!(!t.resolutions(model).is_empty(), "{model:?}");
-                }
-            }
-            (built_in, other) => panic!("built in: {}, got {other:?}", built_in.is_some()),
+    fn the_built_in_table_parses_and_covers_every_model() {
+        let t = MethodTable::built_in().expect("the built-in table parses");
+        // Every model the apps offer has a row, and each lookup answers.
+        for model in ModelKind::ALL {
+            let r = recommended_method(model, String::new(), MethodGoal::RealTime);
+            assert!(r.is_ok(), "{model:?}: {r:?}");
+            assert!(!t.resolutions(model).is_empty(), "{model:?}");
         }
     }
 

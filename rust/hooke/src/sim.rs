@@ -255,8 +255,8 @@ impl<T: Real> Simulation<T> {
 
     /// A time step to suggest after a blow-up: the auto step for this
     /// integrator, or a quarter of the current step if that is not clearly
-    /// smaller (an f32 dt of one frame rounds above the f64 frame cap, so
-    /// "smaller" alone would suggest the step that just failed).
+    /// smaller: a step barely below the one that failed is no advice (and an
+    /// f32 dt of one frame rounds above the f64 frame cap that auto steps have).
     pub fn suggested_dt(&self) -> f64 {
         let auto = study::auto_dt(self.integrator.kind(), self.spectrum());
         let dt = self.dt();
