@@ -1,39 +1,15 @@
-//! The CPU backends: `serial` (the calling thread) and `threads` (a rayon pool).
+//! The CPU backends: `serial` (the calling thread) and `threads` (a persistent team).
 
 use std::ops::Range;
 use std::time::{Duration, Instant};
 
-use rayon::prelude::*;
-
 use crate::active::Chunks;
 use crate::backend::{Backend, Block, Pass, PhaseTimes, SharedTally, Update, Work};
+use crate::exec::{Exec, Team};
 use crate::force::list::{ListEval, ListMode};
 use crate::force::stencil::Stencil;
 use crate::model::{SpringList, Springs};
 use crate::{ActiveSet, Model, Real, Vec3s};
-
-/// How a set of independent tasks is run.
-pub(crate) enum Exec {
-    Serial,
-    Pool { pool: rayon::ThreadPool, threads: usize },
-}
-
-impl Exec {
-    pub(crate) fn workers(&self) -> usize {
-        match self {
-            Exec::Serial => 1,
-            Exec::Pool { threads, .. } => *threads,
-        }
-    }
-
-    /// Runs `f(0..tasks)`; tasks may run concurrently on the pool.
-    pub(crate) fn run(&self, tasks: usize, f: &(dyn Fn(usize) + Sync)) {
-        match self {
-            Exec::Pool { pool, .. } if tasks > 1 => pool.install(|| (0..tasks).into_par_iter().for_each(f)),
-            _ => (0..tasks).for_each(f),
-        }
-    }
-}
 
 /// The memory layout the force evaluation uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -107,12 +83,9 @@ impl<T: Real> Cpu<T> {
         if threads == 0 {
             return Err(BackendError::ZeroThreads(0));
         }
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .thread_name(|i| format!("hooke-worker-{i}"))
-            .build()
-            .map_err(|e| BackendError::Pool { threads, reason: e.to_string() })?;
-        Ok(Self::with_exec(Exec::Pool { pool, threads }))
+        let team =
+            Team::new(threads, "hooke-worker").map_err(|e| BackendError::Pool { threads, reason: e.to_string() })?;
+        Ok(Self::with_exec(Exec::Team(team)))
     }
 
     fn with_exec(exec: Exec) -> Self {
@@ -157,7 +130,7 @@ impl<T: Real> Backend<T> for Cpu<T> {
     fn name(&self) -> &'static str {
         match self.exec {
             Exec::Serial => "serial",
-            Exec::Pool { .. } => "threads",
+            Exec::Team(_) => "threads",
         }
     }
 

@@ -14,6 +14,7 @@ pub mod active;
 pub mod backend;
 pub mod cpu;
 pub mod energy;
+mod exec;
 pub mod force;
 pub mod integrator;
 pub mod lincomb;

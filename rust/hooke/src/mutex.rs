@@ -12,7 +12,8 @@ use std::ops::Range;
 
 use crate::active::Chunks;
 use crate::backend::{Backend, Pass, PhaseTimes, SharedTally, Tally, Update};
-use crate::cpu::{Exec, run_pass};
+use crate::cpu::run_pass;
+use crate::exec::{Exec, Team};
 use crate::force::{BLOCK_NODES, set_accel, spring_force};
 use crate::model::{SpringList, Springs};
 use crate::{ActiveSet, Model, Real, Vec3s, cpu::BackendError};
@@ -33,12 +34,10 @@ impl<T: Real> PaperMutex<T> {
         if threads == 0 {
             return Err(BackendError::ZeroThreads(0));
         }
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(|e| BackendError::Pool { threads, reason: e.to_string() })?;
+        let team =
+            Team::new(threads, "hooke-mutex").map_err(|e| BackendError::Pool { threads, reason: e.to_string() })?;
         Ok(Self {
-            exec: Exec::Pool { pool, threads },
+            exec: Exec::Team(team),
             force: Vec::new(),
             acc: Vec::new(),
             grid_list: None,

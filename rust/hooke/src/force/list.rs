@@ -8,7 +8,7 @@ use std::sync::Mutex;
 use super::{BLOCK_NODES, Terms, set_accel, specialised, spring_force};
 use crate::active::Chunks;
 use crate::backend::{Block, Out, SharedTally, Tally, Update};
-use crate::cpu::Exec;
+use crate::exec::Exec;
 use crate::model::{INCIDENCE_B, SpringList};
 use crate::{ActiveSet, Model, Real, Vec3s};
 

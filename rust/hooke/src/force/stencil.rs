@@ -12,7 +12,7 @@ use std::sync::Mutex;
 
 use super::{BLOCK_NODES, Terms, accel, specialised, spring_forces_into};
 use crate::backend::{SharedTally, Tally, Update};
-use crate::cpu::Exec;
+use crate::exec::Exec;
 use crate::model::GridSprings;
 use crate::simd::multiversion;
 use crate::{ActiveSet, Model, Real, Vec3s};

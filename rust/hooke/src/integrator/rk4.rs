@@ -7,15 +7,18 @@ use crate::{ActiveSet, Model, Real, State, Vec3s};
 /// Classic RK4 on (x, v). Fourth order; stable on the imaginary axis for
 /// `dt < 2√2/ω_max`. Stage states ping-pong between two scratch states so a
 /// stage never writes what its evaluation reads.
+///
+/// The weighted slope sums are folded into the output state as the stages
+/// go: with `vᵢ = v₀ + cᵢ dt aᵢ₋₁`, the position update
+/// `dt/6 (v₁ + 2v₂ + 2v₃ + v₄)` is `dt v₀ + dt²/6 (a₁ + a₂ + a₃)`, so no
+/// velocity sum is kept and no separate sum arrays are streamed: eight node
+/// arrays in all instead of ten.
 #[derive(Clone, Debug, Default)]
 pub struct Rk4<T> {
     x1: Vec3s<T>,
     v1: Vec3s<T>,
     x2: Vec3s<T>,
     v2: Vec3s<T>,
-    /// Running weighted sums of the stage slopes: Σ wᵢ vᵢ and Σ wᵢ aᵢ.
-    sum_v: Vec3s<T>,
-    sum_a: Vec3s<T>,
 }
 
 impl<T: Real> Integrator<T> for Rk4<T> {
@@ -34,27 +37,29 @@ impl<T: Real> Integrator<T> for Rk4<T> {
     ) {
         let n = s_in.node_count();
         s_out.match_shape(s_in);
-        let Rk4 { x1, v1, x2, v2, sum_v, sum_a } = self;
-        fit(&mut [&mut *x1, &mut *v1, &mut *x2, &mut *v2, &mut *sum_v, &mut *sum_a], n);
+        let Rk4 { x1, v1, x2, v2 } = self;
+        fit(&mut [&mut *x1, &mut *v1, &mut *x2, &mut *v2], n);
         let half = dt * T::from_f64(0.5);
-        let two = T::from_f64(2.0);
         let sixth = dt / T::from_f64(6.0);
+        let third = dt / T::from_f64(3.0);
+        let dt2_6 = dt * sixth;
         let (x0, v0) = (&s_in.pos, &s_in.vel);
 
-        // Stage 1 at (x0, v0) -> stage 2 input (x1, v1); sums = k1.
+        // Stage 1 at (x0, v0) -> stage 2 input (x1, v1); the output starts its sums.
         {
-            let (xs, vs, sv, sa) = (Out::new(x1), Out::new(v1), Out::new(sum_v), Out::new(sum_a));
+            let (xs, vs) = (Out::new(x1), Out::new(v1));
+            let (xo, vo) = (Out::new(&mut s_out.pos), Out::new(&mut s_out.vel));
             backend.eval(model, active, x0, v0, &|b, a| {
                 let r = b.range();
-                let [xs, vs, sv, sa] = b.split([&xs, &vs, &sv, &sa]);
+                let [xs, vs, xo, vo] = b.split([&xs, &vs, &xo, &vo]);
                 for c in 0..3 {
                     let (x0, v0) = (&comp(x0, c)[r.clone()], &comp(v0, c)[r.clone()]);
-                    let (xs, vs, sv, sa, a) = (&mut *xs[c], &mut *vs[c], &mut *sv[c], &mut *sa[c], a[c]);
+                    let (xs, vs, xo, vo, a) = (&mut *xs[c], &mut *vs[c], &mut *xo[c], &mut *vo[c], a[c]);
                     for i in 0..r.len() {
                         xs[i] = x0[i] + half * v0[i];
                         vs[i] = v0[i] + half * a[i];
-                        sv[i] = v0[i];
-                        sa[i] = a[i];
+                        xo[i] = x0[i] + dt * v0[i] + dt2_6 * a[i];
+                        vo[i] = v0[i] + sixth * a[i];
                     }
                 }
             });
@@ -65,38 +70,35 @@ impl<T: Real> Integrator<T> for Rk4<T> {
         for (stage, step) in [(2, half), (3, dt)] {
             let (xin, vin, xout, vout) =
                 if stage == 2 { (&*x1, &*v1, &mut *x2, &mut *v2) } else { (&*x2, &*v2, &mut *x1, &mut *v1) };
-            let (xs, vs, sv, sa) = (Out::new(xout), Out::new(vout), Out::new(sum_v), Out::new(sum_a));
+            let (xs, vs) = (Out::new(xout), Out::new(vout));
+            let (xo, vo) = (Out::new(&mut s_out.pos), Out::new(&mut s_out.vel));
             backend.eval(model, active, xin, vin, &|b, a| {
                 let r = b.range();
-                let [xs, vs, sv, sa] = b.split([&xs, &vs, &sv, &sa]);
+                let [xs, vs, xo, vo] = b.split([&xs, &vs, &xo, &vo]);
                 for c in 0..3 {
                     let (x0, v0, vin) = (&comp(x0, c)[r.clone()], &comp(v0, c)[r.clone()], &comp(vin, c)[r.clone()]);
-                    let (xs, vs, sv, sa, a) = (&mut *xs[c], &mut *vs[c], &mut *sv[c], &mut *sa[c], a[c]);
+                    let (xs, vs, xo, vo, a) = (&mut *xs[c], &mut *vs[c], &mut *xo[c], &mut *vo[c], a[c]);
                     for i in 0..r.len() {
                         xs[i] = x0[i] + step * vin[i];
                         vs[i] = v0[i] + step * a[i];
-                        sv[i] += two * vin[i];
-                        sa[i] += two * a[i];
+                        xo[i] += dt2_6 * a[i];
+                        vo[i] += third * a[i];
                     }
                 }
             });
             active.hold_fixed(x0, xout);
             active.hold_fixed(v0, vout);
         }
-        // Stage 4 at (x1, v1) -> the new state.
+        // Stage 4 at (x1, v1) completes the velocity sum; then the finishing step.
         let fin = Finish::new(model, dt);
         let (xo, vo) = (Out::new(&mut s_out.pos), Out::new(&mut s_out.vel));
-        let (xin, vin, sum_v, sum_a) = (&*x1, &*v1, &*sum_v, &*sum_a);
-        backend.eval(model, active, xin, vin, &|b, a| {
+        backend.eval(model, active, &*x1, &*v1, &|b, a| {
             let r = b.range();
             let [xo, vo] = b.split([&xo, &vo]);
             for c in 0..3 {
-                let (x0, v0, v4) = (&comp(x0, c)[r.clone()], &comp(v0, c)[r.clone()], &comp(vin, c)[r.clone()]);
-                let (sv, sa) = (&comp(sum_v, c)[r.clone()], &comp(sum_a, c)[r.clone()]);
-                let (xo, vo, a) = (&mut *xo[c], &mut *vo[c], a[c]);
+                let (vo, a) = (&mut *vo[c], a[c]);
                 for i in 0..r.len() {
-                    xo[i] = x0[i] + sixth * (sv[i] + v4[i]);
-                    vo[i] = v0[i] + sixth * (sa[i] + a[i]);
+                    vo[i] += sixth * a[i];
                 }
             }
             let tests = fin.apply(r, xo, vo);
