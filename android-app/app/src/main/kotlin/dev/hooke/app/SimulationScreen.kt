@@ -25,7 +25,9 @@ import androidx.compose.material3.Surface
 import androidx.compose.material3.Text
 import androidx.compose.material3.TextButton
 import androidx.compose.runtime.Composable
+import androidx.compose.runtime.LaunchedEffect
 import androidx.compose.runtime.getValue
+import androidx.compose.runtime.withFrameNanos
 import androidx.compose.ui.Alignment
 import androidx.compose.ui.Modifier
 import androidx.compose.ui.geometry.Offset
@@ -37,7 +39,10 @@ import androidx.compose.ui.text.font.FontFamily
 import androidx.compose.ui.unit.dp
 import androidx.compose.ui.unit.sp
 import androidx.compose.ui.viewinterop.AndroidView
+import androidx.lifecycle.Lifecycle
+import androidx.lifecycle.compose.LocalLifecycleOwner
 import androidx.lifecycle.compose.collectAsStateWithLifecycle
+import androidx.lifecycle.repeatOnLifecycle
 import dev.hooke.Integrator
 import dev.hooke.core.Action
 import dev.hooke.core.Catalog
@@ -56,6 +61,14 @@ import java.util.Locale
 fun SimulationScreen(vm: SimulationViewModel) {
     val state by vm.state.collectAsStateWithLifecycle()
     val renderer by vm.renderer.collectAsStateWithLifecycle()
+    val lifecycle = LocalLifecycleOwner.current.lifecycle
+    LaunchedEffect(vm, lifecycle) {
+        // The display paces the frame loop (Choreographer, through Compose's frame clock), and
+        // only while the activity is started: stopped, nothing is stepped, drawn or woken.
+        lifecycle.repeatOnLifecycle(Lifecycle.State.STARTED) {
+            while (true) withFrameNanos(vm::onDisplayFrame)
+        }
+    }
     Column(Modifier.fillMaxSize()) {
         Pickers(state, vm)
         Box(Modifier.weight(1f).fillMaxWidth()) {

@@ -14,23 +14,23 @@ import dev.hooke.core.Selection
 import dev.hooke.core.SimulationSession
 import dev.hooke.initLogging
 import kotlinx.coroutines.CompletableDeferred
+import kotlinx.coroutines.CoroutineScope
 import kotlinx.coroutines.Dispatchers
 import kotlinx.coroutines.ExperimentalCoroutinesApi
-import kotlinx.coroutines.currentCoroutineContext
-import kotlinx.coroutines.delay
+import kotlinx.coroutines.SupervisorJob
+import kotlinx.coroutines.channels.Channel
 import kotlinx.coroutines.flow.MutableStateFlow
 import kotlinx.coroutines.flow.StateFlow
 import kotlinx.coroutines.flow.asStateFlow
-import kotlinx.coroutines.isActive
 import kotlinx.coroutines.launch
-import kotlinx.coroutines.runBlocking
-import kotlinx.coroutines.yield
 
 /**
  * The simulation screen's ViewModel: owns the [SimulationSession] and the [RendererDriver] (the
  * Rust renderer), and runs the frame loop, so both survive rotation. Every call on them runs on
- * [confined] (one at a time, on Dispatchers.Default), never on the UI thread; the UI posts to it
- * and reads [state]. The native window of the SurfaceView is acquired and released here.
+ * [confined] (one at a time, on Dispatchers.Default), never on the UI thread, which only posts
+ * to it (nothing here waits for it) and reads [state]. The screen paces the loop: it passes each
+ * display frame to [onDisplayFrame] while it is started, so a stopped app steps nothing and
+ * wakes nothing. The native window of the SurfaceView is acquired and released here.
  */
 class SimulationViewModel(app: Application) : AndroidViewModel(app) {
     /** One task at a time touches the session and the renderer. */
@@ -51,6 +51,22 @@ class SimulationViewModel(app: Application) : AndroidViewModel(app) {
     private var redraw = false
     private var sessionForCleanup: SimulationSession? = null
 
+    /**
+     * Counts the SurfaceView's surfaces, moved on by each destroy on the UI thread before the
+     * detach it posts to [confined] runs: a frame draws only while the window it has is of the
+     * current one ([attachedGeneration]). A frame already drawing when the surface goes is safe:
+     * we hold our own reference to the ANativeWindow until [releaseWindow], so it presents to an
+     * abandoned window, fails, and the driver detaches.
+     */
+    @Volatile private var surfaceGeneration = 0
+    private var attachedGeneration = -1
+
+    /**
+     * The latest display frame's vsync time. Conflated: frames that arrive while a long step
+     * runs replace each other, so a heavy scene shows as fewer steps a second, never a backlog.
+     */
+    private val displayFrames = Channel<Long>(Channel.CONFLATED)
+
     init {
         viewModelScope.launch(confined) {
             initLogging(LogLevel.INFO)
@@ -61,20 +77,30 @@ class SimulationViewModel(app: Application) : AndroidViewModel(app) {
         }
     }
 
-    /** Steps and draws one frame every 1/60 s while running; redraws on demand otherwise. */
+    /**
+     * A display frame at [frameTimeNanos] (from the screen's `withFrameNanos`, on the UI
+     * thread): hands it to the loop without waiting.
+     */
+    fun onDisplayFrame(frameTimeNanos: Long) {
+        displayFrames.trySend(frameTimeNanos)
+    }
+
+    /**
+     * For each display frame: steps what the pacer allows for the time since the last one while
+     * running, and draws when it stepped or something changed (camera, swaps, a new surface).
+     * Between frames it is suspended, not polling.
+     */
     private suspend fun frameLoop(s: SimulationSession) {
-        val frameNanos = 1_000_000_000L / 60
-        while (currentCoroutineContext().isActive) {
-            val start = System.nanoTime()
+        for (frameTime in displayFrames) {
+            s.pacer.vsync(frameTime)
             val stepped = s.frame() != null
             if (stepped || redraw) draw(s)
-            val spare = frameNanos - (System.nanoTime() - start)
-            if (spare > 1_000_000) delay(spare / 1_000_000) else yield()
         }
     }
 
     private fun draw(s: SimulationSession) {
         redraw = false
+        if (attachedGeneration != surfaceGeneration) return // destroyed; its detach is queued
         val sim = s.simulation ?: return
         driver.draw(sim)
         if (!driver.attached) releaseWindow() // a failed frame detached it
@@ -114,23 +140,29 @@ class SimulationViewModel(app: Application) : AndroidViewModel(app) {
         driver.touch(s, x, y, vxPx, vyPx, width, height)
     }
 
-    /** The SurfaceView's callbacks: attach on create/change, detach (synchronously) on destroy. */
+    /**
+     * The SurfaceView's callbacks: attach on create/change, detach on destroy. None waits for
+     * [confined], which may be busy for seconds rebuilding a large scene: each posts its work
+     * there on [viewModelScope], which outlives the surface.
+     */
     val surfaceCallback = object : SurfaceHolder.Callback {
         override fun surfaceCreated(holder: SurfaceHolder) = Unit
 
         override fun surfaceChanged(holder: SurfaceHolder, format: Int, width: Int, height: Int) {
             val surface = holder.surface
-            viewModelScope.launch(confined) { attach(surface, width, height) }
+            val generation = surfaceGeneration
+            viewModelScope.launch(confined) { attach(surface, width, height, generation) }
         }
 
         override fun surfaceDestroyed(holder: SurfaceHolder) {
-            // The window must not be drawn to once this returns: wait for the frame in flight.
-            runBlocking(confined) { detach() }
+            surfaceGeneration++ // before returning: no frame starts drawing to this window
+            viewModelScope.launch(confined) { detach() }
         }
     }
 
-    private fun attach(surface: Surface, width: Int, height: Int) {
-        if (width <= 0 || height <= 0 || !surface.isValid) return
+    /** [generation]: the surface's, when its callback came (a stale one is not attached). */
+    private fun attach(surface: Surface, width: Int, height: Int, generation: Int) {
+        if (width <= 0 || height <= 0 || !surface.isValid || generation != surfaceGeneration) return
         if (driver.attached && attachedSurface === surface) {
             driver.resize(width, height)
         } else {
@@ -140,6 +172,7 @@ class SimulationViewModel(app: Application) : AndroidViewModel(app) {
                 if (w != 0L && driver.attach(width, height) { r, ww, hh -> r.attachAndroidWindow(w.toULong(), ww, hh) }) {
                     window = w
                     attachedSurface = surface
+                    attachedGeneration = generation
                 } else if (w != 0L) {
                     HookeSurface.releaseWindow(w)
                 }
@@ -163,11 +196,23 @@ class SimulationViewModel(app: Application) : AndroidViewModel(app) {
         attachedSurface = null
     }
 
+    /**
+     * The renderer and the session are closed on [confined] after whatever task runs there now
+     * (a rebuild, a frame), without the UI thread waiting for it. [viewModelScope] is cancelled
+     * by now, so the close runs on a scope of the process's lifetime.
+     */
     override fun onCleared() {
-        runBlocking(confined) {
+        displayFrames.close()
+        afterCleared.launch(confined) {
             detach()
             driver.close()
             sessionForCleanup?.close()
+            sessionForCleanup = null
         }
+    }
+
+    private companion object {
+        /** Outlives every ViewModel: the closes that [onCleared] posts. */
+        val afterCleared = CoroutineScope(SupervisorJob())
     }
 }
