@@ -38,6 +38,7 @@ import dev.hooke.core.PaperTableId
 @Composable
 fun BenchmarkScreen(vm: BenchmarkViewModel) {
     val s by vm.state.collectAsStateWithLifecycle()
+    val paper by vm.paper.collectAsStateWithLifecycle()
     val context = LocalContext.current
     Column(Modifier.fillMaxSize().verticalScroll(rememberScrollState()).padding(12.dp), verticalArrangement = Arrangement.spacedBy(8.dp)) {
         Text("The paper's tables on ${s.device}", style = MaterialTheme.typography.titleMedium)
@@ -84,7 +85,7 @@ fun BenchmarkScreen(vm: BenchmarkViewModel) {
             if (s.running) {
                 Button(onClick = vm::cancel, modifier = Modifier.testTag("bench-cancel")) { Text("Cancel") }
             } else {
-                Button(onClick = vm::runBenchmark, enabled = s.sizes.isNotEmpty(), modifier = Modifier.testTag("bench-run")) { Text("Run ${s.table.title.substringBefore(':')}") }
+                Button(onClick = vm::runBenchmark, enabled = paper != null && s.sizes.isNotEmpty(), modifier = Modifier.testTag("bench-run")) { Text("Run ${s.table.title.substringBefore(':')}") }
             }
             OutlinedButton(
                 onClick = {

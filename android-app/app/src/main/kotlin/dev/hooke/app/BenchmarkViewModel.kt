@@ -47,7 +47,11 @@ class BenchmarkViewModel(app: Application) : AndroidViewModel(app) {
     private val _state = MutableStateFlow(BenchmarkUiState(device = deviceLabel()))
     val state: StateFlow<BenchmarkUiState> = _state.asStateFlow()
 
-    private var paper: PaperData? = null
+    private val _paper = MutableStateFlow<PaperData?>(null)
+
+    /** The paper's tables, once loaded off the UI thread (null until then: nothing to run). */
+    val paper: StateFlow<PaperData?> = _paper.asStateFlow()
+
     private var job: Job? = null
 
     @Volatile private var cancelled = false
@@ -55,7 +59,7 @@ class BenchmarkViewModel(app: Application) : AndroidViewModel(app) {
     init {
         viewModelScope.launch(Dispatchers.Default) {
             val data = PaperData.load()
-            paper = data
+            _paper.value = data
             val sizes = PaperTableId.entries.associateWith { data.table(it).sizes }
             val options = Backends.probe()
             _state.update { it.copy(sizes = sizes, picked = sizes.mapValues { (_, v) -> v.toSet() }, options = options) }
@@ -78,7 +82,7 @@ class BenchmarkViewModel(app: Application) : AndroidViewModel(app) {
 
     fun runBenchmark() {
         val s = _state.value
-        val data = paper ?: return
+        val data = _paper.value ?: return
         if (s.running) return
         val sizes = data.table(s.table).sizes.filter { it in s.picked[s.table].orEmpty() }
         val backends = Catalog.backends.filter { it in s.backends && it in offered(s.table) }
@@ -113,7 +117,7 @@ class BenchmarkViewModel(app: Application) : AndroidViewModel(app) {
 
     /** Every table run so far, as markdown, with the paper's citation. */
     fun shareText(): String =
-        BenchmarkFormat.share(PaperTableId.entries.mapNotNull { _state.value.results[it] }, paper?.source.orEmpty())
+        BenchmarkFormat.share(PaperTableId.entries.mapNotNull { _state.value.results[it] }, _paper.value?.source.orEmpty())
 
     companion object {
         fun deviceLabel(): String =
