@@ -60,10 +60,8 @@ final class MetalLayerView: UIView {
         onDetach?()
     }
 
-    deinit {
-        // The renderer holds an unretained pointer to the layer: it must be detached first.
-        if attachedSize != nil { onDetach?() }
-    }
+    // No detach in deinit: leaving the window (didMoveToWindow) and dismantleUIView detach, and
+    // the step loop retains the layer until the renderer has let go of its pointer to it.
 }
 
 struct MetalView: UIViewRepresentable {
@@ -91,8 +89,6 @@ struct MetalView: UIViewRepresentable {
     final class Coordinator: NSObject, UIGestureRecognizerDelegate {
         let model: SimulationModel
         private weak var view: MetalLayerView?
-        /// The one-finger drag in progress grabbed the body (poke) rather than orbiting.
-        private var grabbing = false
         private var lastTranslation = CGPoint.zero
         private var lastPinch: CGFloat = 1
 
@@ -133,16 +129,13 @@ struct MetalView: UIViewRepresentable {
             let (x, y) = pixels(g)
             switch g.state {
             case .began:
-                grabbing = model.dragBegan(x: x, y: y)
                 lastTranslation = .zero
+                model.dragBegan(x: x, y: y)
             case .changed:
-                if grabbing {
-                    model.dragMoved(x: x, y: y)
-                } else {
-                    orbit(by: g)
-                }
+                // Poke or orbit: the loop thread decided when the drag began (it picks there).
+                let (dx, dy) = translationDelta(g)
+                model.dragMoved(x: x, y: y, dx: dx, dy: dy)
             default:
-                grabbing = false
                 model.dragEnded()
             }
         }
@@ -156,9 +149,15 @@ struct MetalView: UIViewRepresentable {
         }
 
         private func orbit(by g: UIPanGestureRecognizer) {
+            let (dx, dy) = translationDelta(g)
+            model.orbit(dx: dx, dy: dy)
+        }
+
+        /// Points moved since the last update of this drag.
+        private func translationDelta(_ g: UIPanGestureRecognizer) -> (Double, Double) {
             let t = g.translation(in: view)
-            model.orbit(dx: Double(t.x - lastTranslation.x), dy: Double(t.y - lastTranslation.y))
-            lastTranslation = t
+            defer { lastTranslation = t }
+            return (Double(t.x - lastTranslation.x), Double(t.y - lastTranslation.y))
         }
 
         @objc func pinch(_ g: UIPinchGestureRecognizer) {

@@ -1,6 +1,6 @@
-// The simulation screen's main-actor model: forwards actions to HookeCore's
-// SimulationSession, runs the StepLoop (stepping and drawing off the main actor, paced by
-// CADisplayLink) and publishes snapshots for SwiftUI.
+// The simulation screen's main-actor model: sends actions to the StepLoop's thread, which owns
+// HookeCore's SimulationSession and the renderer, and publishes the snapshots it streams back
+// for SwiftUI. Nothing here calls into the library or waits for that thread.
 import Hooke
 import HookeCore
 import QuartzCore
@@ -10,15 +10,11 @@ import SwiftUI
 final class SimulationModel: ObservableObject {
     @Published private(set) var snapshot: SessionSnapshot
     /// Why nothing is drawn (no Metal device, the renderer refused the layer); nil while drawing.
-    @Published private(set) var rendererProblem: String?
+    @Published private(set) var rendererProblem: String? = nil
+    /// False until the loop thread has probed the backends and built the first scene.
+    @Published private(set) var isReady = false
 
-    let session: SimulationSession
-    private let renderer: RendererDriver?
     private let loop: StepLoop
-    private let gestures = CameraGestures()
-    /// The poke sizes for the touch in progress.
-    private var planner: PokePlanner?
-    private var lastDrag: (point: Vector3, time: CFTimeInterval)?
 
     /// The selection from launch arguments (`-hooke.model cloth -hooke.resolution 50x50
     /// -hooke.backend threads`, as the UI test passes them), else the standard one.
@@ -28,22 +24,17 @@ final class SimulationModel: ObservableObject {
 
     init(selection: Selection) {
         initLogging(level: .info)
-        let session = SimulationSession(selection: selection)
-        self.session = session
-        snapshot = session.snapshot
-        let (made, problem) = RendererDriver.make()
-        renderer = made
-        rendererProblem = problem
-        loop = StepLoop(session: session, renderer: made)
-        // The newest snapshot when the main actor gets to it (never an older one over a
-        // newer state from a button press in between).
-        loop.onSnapshot = { [weak self] _ in
-            Task { @MainActor in
-                if let self { self.snapshot = self.session.snapshot }
+        // What the pickers show until the first scene is built (no backends probed yet).
+        snapshot = SessionSnapshot(state: ScreenState(selection: selection, backends: []))
+        let (stream, continuation) = AsyncStream.makeStream(of: LoopUpdate.self)
+        loop = StepLoop(selection: selection, updates: continuation)
+        // In order, on the main actor: a snapshot never replaces a newer one. The stream ends
+        // when the loop's thread does (deinit stops it).
+        Task { [weak self] in
+            for await update in stream {
+                guard let self else { return }
+                self.apply(update)
             }
-        }
-        loop.onRenderError = { [weak self] message in
-            Task { @MainActor in self?.rendererProblem = message }
         }
         loop.start()
     }
@@ -52,89 +43,88 @@ final class SimulationModel: ObservableObject {
         loop.stop()
     }
 
+    private func apply(_ update: LoopUpdate) {
+        switch update {
+        case let .snapshot(snap):
+            snapshot = snap
+            isReady = true
+        case let .rendererProblem(problem):
+            rendererProblem = problem
+        case let .settled(done):
+            done.resume()
+        }
+    }
+
     var state: ScreenState { snapshot.state }
 
-    // MARK: actions from the pickers and buttons
-
-    func select(_ selection: Selection) { publish(session.select(selection)) }
-    func start() { publish(session.start()) }
-    func pause() { publish(session.pause()) }
-    func reset() {
-        publish(session.reset())
-        resetCamera()
+    /// Returns once everything sent before it has run on the loop thread and its snapshot is
+    /// published here (the tests wait on it; the screen just follows the snapshots).
+    func settled() async {
+        await withCheckedContinuation { (done: CheckedContinuation<Void, Never>) in
+            loop.perform { $0.settle(done) }
+        }
     }
-    func applySuggestedDt() { publish(session.applySuggestedDt()) }
-    func useAutoDt() { publish(session.setDt(nil)) }
+
+    // MARK: actions from the pickers and buttons (each runs on the loop thread, in order)
+
+    func select(_ selection: Selection) { loop.perform { _ = $0.session.select(selection) } }
+    func start() { loop.perform { _ = $0.session.start() } }
+    func pause() { loop.perform { _ = $0.session.pause() } }
+    func reset() {
+        loop.perform { worker in
+            _ = worker.session.reset()
+            worker.resetCamera()
+        }
+    }
+    func applySuggestedDt() { loop.perform { _ = $0.session.applySuggestedDt() } }
+    func useAutoDt() { loop.perform { _ = $0.session.setDt(nil) } }
 
     func visibilityChanged(visible: Bool) {
         if visible {
             loop.setVisible(true)
-            publish(session.enterForeground())
+            loop.perform { _ = $0.session.enterForeground() }
         } else {
-            publish(session.enterBackground())
+            loop.perform { _ = $0.session.enterBackground() }
             loop.setVisible(false)
         }
     }
 
-    private func publish(_ snap: SessionSnapshot) { snapshot = snap }
-
     // MARK: the Metal layer (re-attached whenever UIKit gives a new one or a new size)
 
     func layerAttached(_ layer: CAMetalLayer, width: UInt32, height: UInt32) {
-        guard renderer != nil else { return }
-        let pointer = UInt64(UInt(bitPattern: Unmanaged.passUnretained(layer).toOpaque()))
-        loop.attach(layerPointer: pointer, width: width, height: height)
+        let handle = LayerHandle(layer)
+        loop.perform { $0.attach(handle, width: width, height: height) }
     }
 
-    func layerResized(width: UInt32, height: UInt32) { loop.resize(width: width, height: height) }
+    func layerResized(width: UInt32, height: UInt32) { loop.perform { $0.resize(width: width, height: height) } }
 
-    func layerDetached() { loop.detach() }
+    /// The loop keeps the layer alive until the renderer has let go of it, so this need not wait.
+    func layerDetached() { loop.perform { $0.detach() } }
 
-    // MARK: touch (pixel coordinates of the drawable)
+    // MARK: touch (pixel coordinates of the drawable; picking runs on the loop thread)
 
-    /// The world point under pixel (x, y), if the body is there.
-    func pick(x: Double, y: Double) -> Vector3? {
-        guard let renderer else { return nil }
-        return session.withSimulation { sim in renderer.pick(sim, x: x, y: y) } ?? nil
+    func tap(x: Double, y: Double) { loop.perform { $0.tap(x: x, y: y) } }
+
+    /// A one-finger drag began at pixel (x, y): the loop thread decides whether it grabbed the
+    /// body (poke) or orbits.
+    func dragBegan(x: Double, y: Double) {
+        let time = CACurrentMediaTime()
+        loop.perform { $0.dragBegan(x: x, y: y, time: time) }
     }
 
-    func tap(x: Double, y: Double) {
-        guard let hit = pick(x: x, y: y), let planner = session.pokePlanner() else { return }
-        session.poke(at: hit, impulse: planner.tapImpulse(at: hit), radius: planner.radius)
+    /// The drag is at pixel (x, y), having moved (dx, dy) points since the last update.
+    func dragMoved(x: Double, y: Double, dx: Double, dy: Double) {
+        loop.dragMoved(DragMove(x: x, y: y, dx: dx, dy: dy, time: CACurrentMediaTime()))
     }
 
-    /// A one-finger drag began at pixel (x, y): true when it grabbed the body (poke), false
-    /// when it should orbit.
-    func dragBegan(x: Double, y: Double) -> Bool {
-        guard let hit = pick(x: x, y: y) else { return false }
-        planner = session.pokePlanner()
-        lastDrag = (hit, CACurrentMediaTime())
-        return CameraGestures.intent(fingers: 1, startsOnBody: true) == .poke
-    }
+    func dragEnded() { loop.perform { $0.dragEnded() } }
 
-    func dragMoved(x: Double, y: Double) {
-        guard let planner, let last = lastDrag, let hit = pick(x: x, y: y) else { return }
-        let now = CACurrentMediaTime()
-        let impulse = planner.dragImpulse(from: last.point, to: hit, seconds: now - last.time)
-        session.poke(at: hit, impulse: impulse, radius: planner.radius)
-        lastDrag = (hit, now)
-    }
-
-    func dragEnded() {
-        planner = nil
-        lastDrag = nil
-    }
-
-    /// An orbiting drag moved by (dx, dy) points.
-    func orbit(dx: Double, dy: Double) {
-        let o = gestures.orbit(dx: dx, dy: dy)
-        loop.perform { renderer in renderer.orbit(dYaw: o.dYaw, dPitch: o.dPitch) }
-    }
+    /// A two-finger drag moved by (dx, dy) points.
+    func orbit(dx: Double, dy: Double) { loop.perform { $0.orbit(dx: dx, dy: dy) } }
 
     func pinch(previous: Double, current: Double) {
-        let factor = gestures.zoom(previous: previous, current: current)
-        loop.perform { renderer in renderer.zoom(factor: factor) }
+        loop.perform { $0.pinch(previous: previous, current: current) }
     }
 
-    func resetCamera() { loop.perform { renderer in renderer.resetCamera() } }
+    func resetCamera() { loop.perform { $0.resetCamera() } }
 }

@@ -24,7 +24,11 @@ struct SimulationScreen: View {
                 if let notice = state.notice {
                     Banner(text: notice, systemImage: "info.circle").accessibilityIdentifier("banner.notice")
                 }
-                Controls(state: state)
+                if !model.isReady {
+                    ProgressView("Building the scene…").accessibilityIdentifier("progress.building")
+                }
+                // Until the first scene exists there is nothing to pick or start.
+                Controls(state: state).disabled(!model.isReady)
             }
             .padding()
         }

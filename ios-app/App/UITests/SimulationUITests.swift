@@ -2,12 +2,11 @@
 // the smallest row of Table 1 and see the table.
 import XCTest
 
+// XCUIApplication and its elements belong to the main actor (Swift 6 language mode).
 final class SimulationUITests: XCTestCase {
-    override func setUp() {
-        continueAfterFailure = false
-    }
-
+    @MainActor
     func testCloth50x50OnThreadsShowsTimings() throws {
+        continueAfterFailure = false
         let app = XCUIApplication()
         app.launchArguments = ["-hooke.model", "cloth", "-hooke.resolution", "50x50",
                                "-hooke.integrator", "euler", "-hooke.backend", "threads"]
@@ -18,7 +17,10 @@ final class SimulationUITests: XCTestCase {
         XCTAssertTrue(app.buttons["picker.backend"].label.contains("threads"), app.buttons["picker.backend"].label)
         let overlay = app.staticTexts["overlay.total"]
         XCTAssertTrue(overlay.waitForExistence(timeout: 10))
-        XCTAssertTrue(app.staticTexts.matching(NSPredicate(format: "label CONTAINS %@", "2500 nodes")).count > 0)
+        // The scene is built off the main actor: the controls are enabled once it is there.
+        let built = app.staticTexts.matching(NSPredicate(format: "label CONTAINS %@", "2500 nodes")).firstMatch
+        XCTAssertTrue(built.waitForExistence(timeout: 60))
+        XCTAssertTrue(start.isEnabled)
 
         start.tap()
         // The overlay's total ms per step turns from "none" into a number once frames are stepped.
@@ -33,7 +35,9 @@ final class SimulationUITests: XCTestCase {
         XCTAssertTrue(app.buttons["button.start"].isEnabled)
     }
 
+    @MainActor
     func testBenchmarkTable1SmallestCloth() throws {
+        continueAfterFailure = false
         let app = XCUIApplication()
         app.launchArguments = ["-hooke.benchmarkSizes", "50x50"]
         app.launch()

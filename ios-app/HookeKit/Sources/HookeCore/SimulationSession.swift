@@ -1,8 +1,9 @@
 // The simulation screen's logic: owns the `Simulation`, applies the user's actions, steps
 // one display frame per tick and keeps the timing statistics. A newly picked model or size
 // opens with the method table's choice for the selection's goal, and a newly picked goal swaps
-// its method in. Thread-safe (one lock), so the app steps it on its own thread while the main
-// actor sends actions and reads snapshots.
+// its method in. Thread-safe (one lock), but an action may take seconds (a new scene is built,
+// a backend swapped in, under the lock), so the app calls it only from its own step thread and
+// hands the snapshots to the main actor.
 import Foundation
 import Hooke
 
@@ -12,6 +13,13 @@ public struct SessionSnapshot: Equatable, Sendable {
     public var statistics: TimingStatistics
     /// The last frame's report (nil before the first step or after a reset).
     public var lastReport: StepReport?
+
+    /// A snapshot of `state` with no timings (e.g. what a screen shows before its session exists).
+    public init(state: ScreenState, statistics: TimingStatistics = TimingStatistics(), lastReport: StepReport? = nil) {
+        self.state = state
+        self.statistics = statistics
+        self.lastReport = lastReport
+    }
 }
 
 public final class SimulationSession: @unchecked Sendable {
