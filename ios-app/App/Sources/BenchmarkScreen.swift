@@ -1,5 +1,5 @@
 // The benchmark screen: reruns the paper's Table 1 (cloth) or Table 3 (drops) on this
-// device through HookeCore's BenchmarkRunner, off the main actor, and shows the table beside
+// device through HookeCore's BenchmarkRunner, on a thread of its own, and shows the table beside
 // the paper's Nexus 7 numbers, shareable as markdown.
 import Hooke
 import HookeCore
@@ -14,6 +14,7 @@ final class BenchmarkModel: ObservableObject {
     @Published private(set) var progress: BenchmarkProgress? = nil
     @Published private(set) var report: BenchmarkReport? = nil
     @Published private(set) var failure: String? = nil
+    /// Receives the runner thread's progress and result on the main actor.
     private var task: Task<Void, Never>?
     private let cancelled = CancelFlag()
 
@@ -41,6 +42,14 @@ final class BenchmarkModel: ObservableObject {
         sizes = Set(allSizes.prefix(3))
     }
 
+    private enum Event: Sendable {
+        case progress(BenchmarkProgress)
+        case finished(Result<BenchmarkReport, Error>)
+    }
+
+    /// Runs the plan on a thread of its own: minutes of blocking work in the library, which
+    /// would hold one of Swift concurrency's few cooperative threads for all that time. Progress
+    /// and the result come back to the main actor in order.
     func run() {
         guard task == nil,
               let plan = BenchmarkPlan.paper(table: table, sizes: allSizes.filter(sizes.contains), budget: 0.5)
@@ -51,21 +60,35 @@ final class BenchmarkModel: ObservableObject {
         flag.set(false)
         failure = nil
         report = nil
-        task = Task.detached(priority: .userInitiated) { [weak self] in
+        let (events, sink) = AsyncStream.makeStream(of: Event.self)
+        let thread = Thread {
+            // The runner probes the backends (building GPU simulations): here too, not on main.
             let runner = BenchmarkRunner(plan: plan, device: device)
-            let result: Result<BenchmarkReport, Error> = Result {
-                try runner.run(progress: { p in Task { @MainActor in self?.progress = p } },
-                               isCancelled: { flag.get() })
+            let result = Result {
+                try runner.run(progress: { sink.yield(.progress($0)) }, isCancelled: { flag.get() })
             }
-            await MainActor.run {
-                switch result {
-                case let .success(r): self?.report = r
-                case let .failure(e): self?.failure = describe(e)
-                }
-                self?.task = nil
-                self?.progress = nil
-            }
+            sink.yield(.finished(result))
+            sink.finish()
         }
+        thread.name = "hooke.benchmark"
+        thread.qualityOfService = .userInitiated
+        thread.stackSize = 8 << 20 // as the step thread: scene builds and GPU setup run here
+        task = Task { [weak self] in
+            for await event in events {
+                guard let self else { return }
+                switch event {
+                case let .progress(p):
+                    self.progress = p
+                case let .finished(.success(r)):
+                    self.report = r
+                case let .finished(.failure(e)):
+                    self.failure = describe(e)
+                }
+            }
+            self?.task = nil
+            self?.progress = nil
+        }
+        thread.start()
     }
 
     func cancel() { cancelled.set(true) }
