@@ -11,7 +11,8 @@ packages:
     path: HookeKit
 settings:
   base:
-    SWIFT_VERSION: "5.0"
+    # Swift 6 language mode (complete concurrency checking), as HookeKit is built.
+    SWIFT_VERSION: "6.0"
     MARKETING_VERSION: "0.1.0"
     CURRENT_PROJECT_VERSION: "1"
     # Device builds: pass DEVELOPMENT_TEAM=... to xcodebuild (scripts/build.sh forwards it).
@@ -45,17 +46,18 @@ targets:
     type: bundle.unit-test
     platform: iOS
     sources: [App/Tests]
-    # HookeKit's modules come through the host app (linking the static library into the
-    # test bundle too would load two copies of it).
+    # Hosted in the app (TEST_HOST), and linked against the same HookeKit product, which gives
+    # it the modules Hooke, HookeCore and HookeFFI (the xcframework's clang module) to import.
+    # The product is a dynamic framework that the app embeds, so there is one copy at run time.
     dependencies:
       - target: HookeApp
+      - package: HookeKit
+        product: HookeKit
+        embed: false
     settings:
       base:
         GENERATE_INFOPLIST_FILE: YES
         PRODUCT_BUNDLE_IDENTIFIER: dev.hooke.app.tests
-        # Hooke and HookeCore are imported from the modules the app's build put here.
-        SWIFT_INCLUDE_PATHS: $(inherited) $(BUILT_PRODUCTS_DIR)
-        SWIFT_ENABLE_EXPLICIT_MODULES: NO
   HookeAppUITests:
     type: bundle.ui-testing
     platform: iOS

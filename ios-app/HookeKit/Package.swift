@@ -1,13 +1,17 @@
-// swift-tools-version:5.9
+// swift-tools-version:6.0
 // HookeKit: the Rust library as an xcframework (built by `make ios`), its generated Swift
-// bindings (module Hooke), and HookeCore, the app's logic that is not UI (Foundation only).
+// bindings (module Hooke), and HookeCore, the app's logic that is not UI (Foundation only),
+// in Swift 6 language mode, as test-linux.sh compiles them.
 import PackageDescription
 
 let package = Package(
     name: "HookeKit",
     platforms: [.iOS(.v16)],
     products: [
-        .library(name: "HookeKit", targets: ["Hooke", "HookeCore"]),
+        // The one product the app and its unit tests both link (project.yml). Dynamic, so the
+        // test bundle hosted in the app uses the app's copy of the library: a static product
+        // would be linked into both, two copies of every Rust and Swift global.
+        .library(name: "HookeKit", type: .dynamic, targets: ["Hooke", "HookeCore"]),
     ],
     targets: [
         // libhooke_ffi.a for aarch64-apple-ios, and aarch64 + x86_64 (lipo) for the simulator,
@@ -23,8 +27,10 @@ let package = Package(
                     .linkedFramework("Foundation"), .linkedFramework("CoreFoundation"), .linkedFramework("Security"),
                     .linkedLibrary("objc"), .linkedLibrary("c++"),
                 ]),
-        .target(name: "HookeCore", dependencies: ["Hooke"], path: "Sources/HookeCore",
-                swiftSettings: [.enableExperimentalFeature("StrictConcurrency")]),
-        .testTarget(name: "HookeCoreTests", dependencies: ["HookeCore"], path: "Tests/HookeCoreTests"),
-    ]
+        .target(name: "HookeCore", dependencies: ["Hooke"], path: "Sources/HookeCore"),
+        // Swift 5 mode, as on Linux: XCTest's `allTests` lists are not Sendable.
+        .testTarget(name: "HookeCoreTests", dependencies: ["HookeCore"], path: "Tests/HookeCoreTests",
+                    swiftSettings: [.swiftLanguageMode(.v5)]),
+    ],
+    swiftLanguageModes: [.v6]
 )

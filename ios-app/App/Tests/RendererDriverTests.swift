@@ -11,7 +11,8 @@ import XCTest
 #endif
 
 final class RendererDriverTests: XCTestCase {
-    static let allTests = [
+    // For Linux's XCTMain only, read once before any test runs.
+    nonisolated(unsafe) static let allTests = [
         ("testRendererOrTheReasonThereIsNone", testRendererOrTheReasonThereIsNone),
         ("testOffscreenFramePickAndPoke", testOffscreenFramePickAndPoke),
     ]
