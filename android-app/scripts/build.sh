@@ -8,11 +8,14 @@
 #     armeabi-v7a and x86_64 with cargo-ndk into hooke/src/main/jniLibs, linked for 16 KB pages
 #     (-Wl,-z,max-page-size=16384), and checks the alignment of every LOAD segment;
 #  3. generates the Kotlin bindings from the arm64 library into hooke/src/generated/uniffi (for
-#     :hooke) and runs `make bindings` (host library + target/bindings/kotlin, for :core);
+#     :hooke), and from the host library into target/bindings/kotlin (for :core's tests);
 #  4. assembles the debug APK (gradle assembleDebug); extra arguments replace that task list,
 #     e.g. `build.sh :core:test assembleDebug assembleDebugAndroidTest`.
 #
 # Env: HOOKE_ANDROID_API (minimum API level the libraries link against, default 26 = minSdk).
+#
+# Runs on Linux and macOS (the system bash 3.2 there: no mapfile, no `sort -V`); the host
+# library the :core tests load is libhooke_ffi.so or libhooke_ffi.dylib.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 ROOT=$PWD
@@ -25,17 +28,46 @@ TRIPLES=(aarch64-linux-android armv7-linux-androideabi x86_64-linux-android)
 GRADLE_VERSION=$(sed -n 's/.*gradle-\([0-9.]*\)-bin\.zip/\1/p' "$APP/gradle/wrapper/gradle-wrapper.properties")
 export PATH=$HOME/.cargo/bin:$PATH
 say() { echo "make android: $*"; }
+HOST_OS=$(uname -s)
+case $HOST_OS in
+    Darwin) HOST_LIB_EXT=dylib ;;
+    *) HOST_LIB_EXT=so ;;
+esac
+
+# Whether version $1 >= $2 (dotted numbers; BSD sort has no -V).
+version_ge() {
+    local IFS=.
+    local -a a=($1) b=($2)
+    local i n=${#a[@]}
+    (( ${#b[@]} > n )) && n=${#b[@]}
+    for ((i = 0; i < n; i++)); do
+        local x=${a[i]:-0} y=${b[i]:-0}
+        x=${x%%[!0-9]*} y=${y%%[!0-9]*}
+        (( 10#${x:-0} > 10#${y:-0} )) && return 0
+        (( 10#${x:-0} < 10#${y:-0} )) && return 1
+    done
+    return 0
+}
 
 # 1. What is missing, all of it at once.
 missing=()
 SDK=${ANDROID_HOME:-${ANDROID_SDK_ROOT:-}}
+# Where Android Studio puts the SDK when neither variable is set.
+if [[ -z $SDK ]]; then
+    for d in "$HOME/Library/Android/sdk" "$HOME/Android/Sdk"; do
+        [[ -d $d ]] && { SDK=$d; break; }
+    done
+fi
 if [[ -z $SDK || ! -d $SDK ]]; then
     missing+=("the Android SDK: set ANDROID_HOME to it (Android Studio's SDK Manager, or the command-line tools + sdkmanager \"platforms;android-36\" \"build-tools;36.0.0\")")
 fi
 NDK=${ANDROID_NDK_HOME:-${ANDROID_NDK_ROOT:-}}
 if [[ -z $NDK && -n $SDK && -d $SDK/ndk ]]; then
-    NDK=$(ls -d "$SDK"/ndk/*/ 2>/dev/null | sort -V | tail -1)
-    NDK=${NDK%/}
+    for d in "$SDK"/ndk/*/; do
+        [[ -d $d ]] || continue
+        d=${d%/}
+        if [[ -z $NDK ]] || version_ge "${d##*/}" "${NDK##*/}"; then NDK=$d; fi
+    done
 fi
 if [[ -z $NDK || ! -d $NDK/toolchains/llvm ]]; then
     missing+=("the Android NDK: set ANDROID_NDK_HOME (or install one into \$ANDROID_HOME/ndk: sdkmanager \"ndk;28.2.13676358\")")
@@ -43,16 +75,28 @@ fi
 command -v cargo >/dev/null || missing+=("cargo: install Rust with rustup (https://rustup.rs)")
 command -v cargo-ndk >/dev/null || missing+=("cargo-ndk: cargo install cargo-ndk")
 java_major=0
+# macOS: the JDK that java_home names, when JAVA_HOME is not set (/usr/bin/java is only a stub).
+if [[ $HOST_OS == Darwin && -z ${JAVA_HOME:-} && -x /usr/libexec/java_home ]]; then
+    if jh=$(/usr/libexec/java_home -v 17+ 2>/dev/null); then
+        export JAVA_HOME=$jh PATH=$jh/bin:$PATH
+    fi
+fi
 if command -v java >/dev/null; then
     java_major=$(java -version 2>&1 | sed -n 's/.*version "\([0-9]*\).*/\1/p' | head -1)
 fi
-(( ${java_major:-0} >= 17 )) || missing+=("Java 17 or newer (found ${java_major:-none}): e.g. apt-get install openjdk-17-jdk-headless, or set JAVA_HOME")
+if (( ${java_major:-0} < 17 )); then
+    if [[ $HOST_OS == Darwin ]]; then
+        missing+=("Java 17 or newer (found ${java_major:-none}): e.g. brew install --cask temurin@17, or the JDK inside Android Studio (JAVA_HOME=\"/Applications/Android Studio.app/Contents/jbr/Contents/Home\")")
+    else
+        missing+=("Java 17 or newer (found ${java_major:-none}): e.g. apt-get install openjdk-17-jdk-headless, or set JAVA_HOME")
+    fi
+fi
 GRADLE=()
 if [[ -x $APP/gradlew ]]; then
     GRADLE=("$APP/gradlew")
 elif command -v gradle >/dev/null; then
     found=$(gradle --version 2>/dev/null | sed -n 's/^Gradle \([0-9.]*\).*/\1/p')
-    if [[ $(printf '%s\n%s\n' "$GRADLE_VERSION" "$found" | sort -V | head -1) == "$GRADLE_VERSION" ]]; then
+    if [[ -n $found ]] && version_ge "$found" "$GRADLE_VERSION"; then
         GRADLE=(gradle)
     else
         missing+=("Gradle $GRADLE_VERSION or newer (found $found): with it, or any Gradle, run \`gradle wrapper --gradle-version $GRADLE_VERSION\` in android-app/")
@@ -92,12 +136,18 @@ for abi in "${ABIS[@]}"; do
 done
 
 # 3. Bindings: from the arm64 library for :hooke (the Android-only exports included), and the
-#    host ones for :core (make bindings).
+#    host ones for :core from the host library (what `make bindings` writes on Linux, done here
+#    so that the library's name fits the host: .dylib on macOS).
 rm -rf "$GEN"
 cargo run --release -q -p hooke-ffi --bin uniffi-bindgen -- generate \
     --library "$JNI/arm64-v8a/libhooke_ffi.so" --language kotlin --no-format --out-dir "$GEN"
-make -C "$ROOT" bindings
-say "bindings: $(find "$GEN" -name '*.kt' | wc -l) file(s) in $GEN"
+cargo build --release -p hooke-ffi
+HOST_LIB=$ROOT/${CARGO_TARGET_DIR:-target}/release/libhooke_ffi.$HOST_LIB_EXT
+[[ -f $HOST_LIB ]] || { say "cargo wrote no $HOST_LIB"; exit 1; }
+rm -rf "$ROOT/target/bindings/kotlin"
+cargo run --release -q -p hooke-ffi --bin uniffi-bindgen -- generate \
+    --library "$HOST_LIB" --language kotlin --no-format --out-dir "$ROOT/target/bindings/kotlin"
+say "bindings: $(find "$GEN" -name '*.kt' | wc -l | tr -d ' ') file(s) in $GEN; host ones from $HOST_LIB"
 
 # 4. The APK.
 tasks=("$@")
