@@ -4,16 +4,19 @@
 # backend and waits for its timings (app/src/androidTest).
 name: android
 
+# Only what the app is built from starts it: a change to README.md, docs/ or the other
+# workflows does not (paths is an allow-list).
 on:
   push:
-    paths: ["android-app/**", "rust/**", "shaders/**", "Cargo.*", "Makefile", ".github/workflows/android.yml"]
+    paths: ["android-app/**", "rust/**", "shaders/**", "Cargo.*", "Makefile", "scripts/kotlin-env.sh", ".github/workflows/android.yml"]
   pull_request:
-    paths: ["android-app/**", "rust/**", "shaders/**", "Cargo.*", "Makefile", ".github/workflows/android.yml"]
+    paths: ["android-app/**", "rust/**", "shaders/**", "Cargo.*", "Makefile", "scripts/kotlin-env.sh", ".github/workflows/android.yml"]
   workflow_dispatch:
 
+# A newer push to a branch or pull request cancels its older run; on main every run finishes.
 concurrency:
   group: android-${{ github.ref }}
-  cancel-in-progress: true
+  cancel-in-progress: ${{ github.ref != 'refs/heads/main' }}
 
 jobs:
   build:
@@ -44,14 +47,14 @@ jobs:
           # The runner image ships the SDK (ANDROID_HOME) and NDKs (ANDROID_NDK_LATEST_HOME).
           export ANDROID_NDK_HOME=${ANDROID_NDK_LATEST_HOME:-$ANDROID_NDK_HOME}
           bash android-app/scripts/build.sh :core:test assembleDebug assembleDebugAndroidTest
-      - uses: actions/upload-artifact@v4
+      - uses: actions/upload-artifact@v6
         with:
           name: apks
           path: |
             android-app/app/build/outputs/apk/debug/app-debug.apk
             android-app/app/build/outputs/apk/androidTest/debug/app-debug-androidTest.apk
           if-no-files-found: error
-      - uses: actions/upload-artifact@v4
+      - uses: actions/upload-artifact@v6
         if: always()
         with:
           name: core-test-reports
@@ -62,8 +65,13 @@ jobs:
     needs: build
     runs-on: ubuntu-latest
     timeout-minutes: 45
+    env:
+      # The emulator's system image; the AVD cache below is keyed on them.
+      API_LEVEL: "34"
+      ARCH: x86_64
+      TARGET: google_apis
     steps:
-      - uses: actions/download-artifact@v5
+      - uses: actions/download-artifact@v7
         with:
           name: apks
           path: apks
@@ -72,21 +80,61 @@ jobs:
           echo 'KERNEL=="kvm", GROUP="kvm", MODE="0666", OPTIONS+="static_node=kvm"' | sudo tee /etc/udev/rules.d/99-kvm4all.rules
           sudo udevadm control --reload-rules
           sudo udevadm trigger --name-match=kvm
-      - name: Instrumented test on an x86_64 emulator
+      # The AVD with a booted snapshot, made once per image (android-emulator-runner's caching
+      # recipe): a cache hit boots from the snapshot instead of cold-booting a new AVD.
+      - name: AVD cache
+        id: avd-cache
+        uses: actions/cache@v5
+        with:
+          path: |
+            ~/.android/avd/*
+            ~/.android/adb*
+          key: avd-${{ env.API_LEVEL }}-${{ env.ARCH }}-${{ env.TARGET }}
+      - name: Create the AVD and its snapshot (cache miss)
+        if: steps.avd-cache.outputs.cache-hit != 'true'
         uses: reactivecircus/android-emulator-runner@v2
         with:
-          api-level: 34
-          arch: x86_64
-          target: google_apis
+          api-level: ${{ env.API_LEVEL }}
+          arch: ${{ env.ARCH }}
+          target: ${{ env.TARGET }}
+          force-avd-creation: false
+          emulator-options: -no-window -gpu swiftshader_indirect -noaudio -no-boot-anim -camera-back none
+          disable-animations: false
+          script: echo "AVD and snapshot made for the cache"
+      # The GPU path is tested only where it can run: on the JVM and in Linux Swift against
+      # lavapipe (make test), and on the iOS simulator's Metal (ios.yml). Here the emulator's
+      # software Vulkan (SwiftShader) can crash inside the driver while wgpu probes it, and a
+      # native crash kills the app process (it is no Rust panic the library could catch), so the
+      # app is started with WGPU_BACKEND=none: wgpu enables no backend, the probe finds no
+      # adapter, and the app lists gpu and gpu-hybrid as unavailable (and does not draw) while the
+      # CPU backends run and are timed. The debug app is started with it through the wrap.<package>
+      # property, which the zygote prefixes to a debuggable app's command line.
+      - name: Instrumented test on an x86_64 emulator (CPU backends; GPU probing off)
+        uses: reactivecircus/android-emulator-runner@v2
+        with:
+          api-level: ${{ env.API_LEVEL }}
+          arch: ${{ env.ARCH }}
+          target: ${{ env.TARGET }}
+          force-avd-creation: false
           disable-animations: true
-          emulator-options: -no-window -gpu swiftshader_indirect -no-snapshot -noaudio -no-boot-anim
+          emulator-options: -no-window -gpu swiftshader_indirect -no-snapshot-save -noaudio -no-boot-anim -camera-back none
           script: |
             adb install -r apks/debug/app-debug.apk
             adb install -r apks/androidTest/debug/app-debug-androidTest.apk
+            adb shell setprop wrap.dev.hooke.app WGPU_BACKEND=none
+            adb logcat -c || true
             adb shell am instrument -w -e class dev.hooke.app.ClothTimingsTest dev.hooke.app.test/androidx.test.runner.AndroidJUnitRunner | tee instrument.txt
-            adb logcat -d -s hooke:* AndroidRuntime:E > logcat.txt || true
+            adb logcat -d -s hooke:* AndroidRuntime:E DEBUG:F libc:F > logcat.txt || true
             grep -q "^OK (" instrument.txt
-      - uses: actions/upload-artifact@v4
+      - name: The library saw no GPU backend
+        run: |
+          # Its probe logs "no GPU for the FFI: ... backends Backends(0x0)" when WGPU_BACKEND=none took effect.
+          if grep -q "no GPU for the FFI.*Backends(0x0)" logcat.txt; then
+            echo "GPU probing was off in the app process"
+          else
+            echo "::warning::logcat has no 'no GPU for the FFI ... Backends(0x0)' line: WGPU_BACKEND=none may not have reached the app (wrap.dev.hooke.app)"
+          fi
+      - uses: actions/upload-artifact@v6
         if: always()
         with:
           name: emulator-output

@@ -5,15 +5,20 @@
 # `xcrun simctl list devices available`.
 name: iOS
 
+# Only what the app is built from starts it: a change to README.md, docs/ or the other
+# workflows does not (paths is an allow-list).
 on:
   push:
     branches: [main]
+    paths: ["ios-app/**", "rust/**", "shaders/**", "Cargo.*", "Makefile", ".github/workflows/ios.yml"]
   pull_request:
+    paths: ["ios-app/**", "rust/**", "shaders/**", "Cargo.*", "Makefile", ".github/workflows/ios.yml"]
   workflow_dispatch:
 
+# A newer push to a branch or pull request cancels its older run; on main every run finishes.
 concurrency:
   group: ios-${{ github.ref }}
-  cancel-in-progress: true
+  cancel-in-progress: ${{ github.ref != 'refs/heads/main' }}
 
 jobs:
   simulator:
@@ -23,14 +28,14 @@ jobs:
       CARGO_TERM_COLOR: always
       RUST_BACKTRACE: "0"
     steps:
-      - uses: actions/checkout@v4
+      - uses: actions/checkout@v5
 
       - name: Rust with the iOS targets
         run: |
           rustup toolchain install stable --profile minimal
           rustup target add aarch64-apple-ios aarch64-apple-ios-sim x86_64-apple-ios
 
-      - uses: actions/cache@v4
+      - uses: actions/cache@v5
         with:
           path: |
             ~/.cargo/registry
@@ -52,13 +57,21 @@ jobs:
           echo "udid=$udid" >> "$GITHUB_OUTPUT"
           xcrun simctl boot "$udid" || true
 
-      - name: HookeKit unit tests (HookeCore against the real library, on the simulator)
+      # Xcode names the package's scheme HookeKit-Package when it makes one for the whole package,
+      # else HookeKit. -only-testing makes the run fail unless that scheme's test action holds
+      # HookeCoreTests, and the log must show its suite passing: a scheme without the tests
+      # cannot pass as a green step.
+      - name: HookeKit unit tests (HookeCoreTests against the real library, on the simulator)
         working-directory: ios-app/HookeKit
         run: |
           xcodebuild -list
           scheme=$(xcodebuild -list -json | python3 -c 'import json,sys; s=json.load(sys.stdin)["workspace"]["schemes"]; print("HookeKit-Package" if "HookeKit-Package" in s else "HookeKit")' || echo HookeKit)
+          set -o pipefail
+          mkdir -p ../build
           xcodebuild test -scheme "$scheme" -destination "id=${{ steps.sim.outputs.udid }}" \
-            -derivedDataPath ../build/PackageDerivedData
+            -only-testing:HookeCoreTests -parallel-testing-enabled NO \
+            -derivedDataPath ../build/PackageDerivedData 2>&1 | tee ../build/hookekit-test.log
+          grep -q "Test Suite 'HookeCoreTests.xctest' passed" ../build/hookekit-test.log
 
       - name: App unit and UI tests (XCUITest)
         run: |
@@ -68,7 +81,7 @@ jobs:
 
       - name: Test results
         if: always()
-        uses: actions/upload-artifact@v4
+        uses: actions/upload-artifact@v6
         with:
           name: ios-test-results
           path: ios-app/build/HookeApp.xcresult
