@@ -49,7 +49,8 @@ gpu-deps:
 	  { $$sudo apt-get update && $$sudo apt-get install -y mesa-vulkan-drivers libvulkan1; }; \
 	else echo "gpu-deps: no apt-get here; install a Vulkan driver (e.g. lavapipe) for the GPU tests"; fi
 
-# Every test: formatting, lints, unit/integration tests (release: the 1,000-step checks are real).
+# Every test: formatting, lints (the workflows' too), unit/integration tests (release: the 1,000-step
+# checks are real), the bindings and the README's snippets on the JVM and in Linux Swift.
 # The GPU tests run on lavapipe where it is installed (NODEVICE_SELECT: no display probing).
 test: lint lint-workflows gpu-deps test-kotlin test-swift test-readme test-android-core test-ios-core check-mobile test-aarch64 fuzz-smoke
 	if [ -f $(LVP_ICD) ]; then export WGPU_BACKEND=vulkan VK_ICD_FILENAMES=$(LVP_ICD) NODEVICE_SELECT=1; fi; \
