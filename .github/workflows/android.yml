@@ -4,13 +4,13 @@
 # backend and waits for its timings (app/src/androidTest).
 name: android
 
-# Only what the app is built from starts it: a change to README.md, docs/ or the other
-# workflows does not (paths is an allow-list).
+# Only what the app is built from starts it (paths is an allow-list): a change to README.md,
+# docs/, the other workflows or any other Markdown file does not.
 on:
   push:
-    paths: ["android-app/**", "rust/**", "shaders/**", "Cargo.*", "Makefile", "scripts/kotlin-env.sh", ".github/workflows/android.yml"]
+    paths: ["android-app/**", "rust/**", "shaders/**", "Cargo.*", "Makefile", "scripts/kotlin-env.sh", ".github/workflows/android.yml", "!**/*.md"]
   pull_request:
-    paths: ["android-app/**", "rust/**", "shaders/**", "Cargo.*", "Makefile", "scripts/kotlin-env.sh", ".github/workflows/android.yml"]
+    paths: ["android-app/**", "rust/**", "shaders/**", "Cargo.*", "Makefile", "scripts/kotlin-env.sh", ".github/workflows/android.yml", "!**/*.md"]
   workflow_dispatch:
 
 # A newer push to a branch or pull request cancels its older run; on main every run finishes.

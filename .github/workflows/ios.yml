@@ -5,14 +5,14 @@
 # `xcrun simctl list devices available`.
 name: iOS
 
-# Only what the app is built from starts it: a change to README.md, docs/ or the other
-# workflows does not (paths is an allow-list).
+# Only what the app is built from starts it (paths is an allow-list): a change to README.md,
+# docs/, the other workflows or any other Markdown file does not.
 on:
   push:
     branches: [main]
-    paths: ["ios-app/**", "rust/**", "shaders/**", "Cargo.*", "Makefile", ".github/workflows/ios.yml"]
+    paths: ["ios-app/**", "rust/**", "shaders/**", "Cargo.*", "Makefile", ".github/workflows/ios.yml", "!**/*.md"]
   pull_request:
-    paths: ["ios-app/**", "rust/**", "shaders/**", "Cargo.*", "Makefile", ".github/workflows/ios.yml"]
+    paths: ["ios-app/**", "rust/**", "shaders/**", "Cargo.*", "Makefile", ".github/workflows/ios.yml", "!**/*.md"]
   workflow_dispatch:
 
 # A newer push to a branch or pull request cancels its older run; on main every run finishes.
