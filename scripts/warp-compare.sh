@@ -71,6 +71,8 @@ cores=$(nproc)
   echo "date: $(date -u +%FT%TZ)"
   echo "hooke: $("$hooke" --version 2>/dev/null || echo "$hooke")"
   echo "warp-lang: $WARP_VERSION (CPU kernels on one thread)"
+  # Other work on the machine inflates every median; the load says how much there was.
+  echo "load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
 } | tee "$out/machine.txt"
 
 warp() { "$py" scripts/warp_cloth.py "$@" 2>>"$out/warp.stderr"; }
@@ -88,15 +90,17 @@ done
 import json, sys
 recs = [json.loads(l) for l in open(sys.argv[1])]
 ok = True
-print("| size | steps | Hooke sum_y | Warp sum_y | relative difference | max position difference (m) |")
-print("|---|---:|---:|---:|---:|---:|")
+print("| size | steps | Hooke sum_y | Warp sum_y | relative difference | max position difference (m) | max displacement (m) |")
+print("|---|---:|---:|---:|---:|---:|---:|")
 for h, w in zip(recs[0::2], recs[1::2]):
     h, w = h["rec"], w["rec"]
     rel = abs(w["sum_y"] - h["sum_y"]) / max(abs(h["sum_y"]), 1e-30)
-    ok &= rel <= 1e-4 and w["finite"]
-    print(f"| {h['size']} | {h['check_steps']} | {h['sum_y']:.9g} | {w['sum_y']:.9g} | {rel:.2e} | {w['max_abs_pos_diff']:.2e} |")
+    # sum_y alone barely sees a lost pin (2e-4 at 100x100): the positions are compared too,
+    # against how far the nodes moved.
+    ok &= rel <= 1e-4 and w["finite"] and w["max_abs_pos_diff"] <= 1e-2 * w["max_displacement"]
+    print(f"| {h['size']} | {h['check_steps']} | {h['sum_y']:.9g} | {w['sum_y']:.9g} | {rel:.2e} | {w['max_abs_pos_diff']:.2e} | {w['max_displacement']:.2e} |")
 if not ok:
-    sys.exit("warp-compare.sh: Warp and Hooke disagree by more than 1e-4: the models differ")
+    sys.exit("warp-compare.sh: Warp and Hooke disagree (sum_y past 1e-4 relative, or positions past 1% of the motion): the models differ")
 EOF
 
 echo "== timing: $rounds rounds of Warp, Hooke serial, Hooke threads; $steps steps after $warmup"
@@ -111,15 +115,18 @@ for r in $(seq 1 "$rounds"); do
   done
 done
 
+echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)" | tee -a "$out/machine.txt"
 "$py" - "$out/timing.jsonl" "$cpu" "$cores" "$rounds" <<'EOF' | tee "$out/table.md"
 import json, statistics, sys
 path, cpu, cores, rounds = sys.argv[1:]
 by = {}
+fastest = {}
 threads = {}
 for line in open(path):
     t = json.loads(line)
     size = t["rec"]["size"]
     by.setdefault((size, t["who"]), []).append(t["rec"]["ms_per_step"])
+    fastest.setdefault((size, t["who"]), []).append(t["rec"]["ms_min"])
     if t["who"] == "threads":
         threads[size] = t["rec"]["threads"]
 sizes = list(dict.fromkeys(s for s, _ in by))
@@ -128,9 +135,21 @@ print(f"CPU: {cpu}, {cores} cores. Warp CPU runs on 1 thread; Hooke serial on 1;
       f"{', '.join(sorted(set(str(threads[s]) for s in sizes)))}. ms/step: median over {rounds} rounds "
       "of each run's median step.")
 print()
-print("| size | Warp CPU ms/step | Hooke serial ms/step | Hooke threads ms/step | Warp/serial | Warp/threads | serial/threads |")
-print("|---|---:|---:|---:|---:|---:|---:|")
-for s in sizes:
-    w, se, th = (statistics.median(by[(s, k)]) for k in ("warp", "serial", "threads"))
-    print(f"| {s} | {w:.3f} | {se:.3f} | {th:.3f} | {w / se:.1f} | {w / th:.1f} | {se / th:.2f} |")
+
+
+def table(times, what):
+    print(f"| size | Warp CPU {what} | Hooke serial {what} | Hooke threads {what} | Warp/serial | Warp/threads | serial/threads |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
+    for s in sizes:
+        w, se, th = (statistics.median(times[(s, k)]) for k in ("warp", "serial", "threads"))
+        print(f"| {s} | {w:.3f} | {se:.3f} | {th:.3f} | {w / se:.1f} | {w / th:.1f} | {se / th:.2f} |")
+
+
+table(by, "ms/step")
+# On a busy machine the median step carries others' work; the fastest step is
+# the nearest to the code's own speed, so it is shown too.
+print()
+print(f"Fastest step, ms (median over {rounds} rounds of each run's fastest):")
+print()
+table(fastest, "fastest ms")
 EOF
