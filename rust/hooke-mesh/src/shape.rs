@@ -122,41 +122,39 @@ impl Shape {
         }
     }
 
-    /// The body's corners (only the box has any).
-    pub(crate) fn corners(self) -> Vec<[f64; 3]> {
+    /// The body's sharp corners (only the box has any): points of its surface where
+    /// the normal jumps in every direction.
+    ///
+    /// The mesher puts a node on each, so that the corners are not rounded off.
+    pub fn feature_points(self) -> Vec<[f64; 3]> {
         if self != Shape::Box {
             return Vec::new();
         }
         let a = BOX_HALF_SIDE;
+        // Corner k has bit `axis` of k set where its coordinate on that axis is +a.
         (0..8).map(|k| [k & 1, (k >> 1) & 1, k >> 2].map(|b| if b == 1 { a } else { -a })).collect()
     }
 
-    /// The nearest point on the body's sharp edges to `p` (only the box has any).
-    pub(crate) fn nearest_edge_point(self, p: [f64; 3]) -> Option<[f64; 3]> {
-        if self != Shape::Box {
-            return None;
-        }
-        let a = BOX_HALF_SIDE;
-        let corner = p.map(|c| if c < 0.0 { -a } else { a });
-        // Of the four edges along each axis, the one at the corner on `p`'s side is nearest.
-        (0..3)
-            .map(|axis| {
-                let mut q = corner;
-                q[axis] = p[axis].clamp(-a, a);
-                q
-            })
-            .min_by(|q, r| norm(sub(p, *q)).total_cmp(&norm(sub(p, *r))))
-    }
-
-    /// Whether the points all lie on one flat face of the body (within `tol`).
+    /// The body's sharp edges, as straight segments between two of its
+    /// [`Shape::feature_points`] (given by their indices there); none for smooth bodies.
     ///
-    /// Smooth bodies have no sharp edges to cut across, so for them this is always true.
-    pub(crate) fn on_one_face(self, p: [[f64; 3]; 3], tol: f64) -> bool {
+    /// The mesher lays a chain of mesh edges along each, so that the edges come out as
+    /// straight lines rather than zig-zags.
+    pub fn feature_segments(self) -> Vec<[usize; 2]> {
         if self != Shape::Box {
-            return true;
+            return Vec::new();
         }
-        let a = BOX_HALF_SIDE;
-        (0..3).any(|axis| [-a, a].iter().any(|&side| p.iter().all(|q| (q[axis] - side).abs() <= tol)))
+        // The box's 12 edges join the corners whose indices differ in one bit.
+        let mut segments = Vec::with_capacity(12);
+        for k in 0..8usize {
+            for axis in 0..3 {
+                let other = k | (1 << axis);
+                if other != k {
+                    segments.push([k, other]);
+                }
+            }
+        }
+        segments
     }
 
     /// Finite-difference gradient of [`Shape::signed_distance`] at `p` with step `eps`.
@@ -232,18 +230,31 @@ mod tests {
 
     #[test]
     fn box_features() {
-        assert_eq!(Shape::Box.corners().len(), 8);
-        assert!(Shape::Sphere.corners().is_empty());
-        let q = Shape::Box.nearest_edge_point([0.25, 0.2, -0.1]).expect("box has edges");
-        assert!(close(q, [0.25, 0.25, -0.1]));
-        let q = Shape::Box.nearest_edge_point([-0.3, -0.3, 0.4]).expect("box has edges");
-        assert!(close(q, [-0.25, -0.25, 0.25]));
-        assert_eq!(Shape::Torus.nearest_edge_point([0.3, 0.0, 0.0]), None);
-        let face = [[0.25, 0.0, 0.0], [0.25, 0.1, 0.2], [0.25, -0.2, 0.1]];
-        assert!(Shape::Box.on_one_face(face, 1e-12));
-        let across = [[0.25, 0.2, 0.0], [0.2, 0.25, 0.0], [0.25, 0.25, 0.1]];
-        assert!(!Shape::Box.on_one_face(across, 1e-12));
-        assert!(Shape::Sphere.on_one_face(across, 1e-12));
+        let points = Shape::Box.feature_points();
+        let segments = Shape::Box.feature_segments();
+        assert_eq!(points.len(), 8);
+        assert_eq!(segments.len(), 12);
+        for p in &points {
+            assert!(p.iter().all(|c| c.abs() == BOX_HALF_SIDE));
+            assert_eq!(Shape::Box.signed_distance(*p), 0.0);
+        }
+        let mut uses = [0; 8];
+        for &[i, j] in &segments {
+            // Each edge is a full side of the cube along one axis...
+            assert!((norm(sub(points[i], points[j])) - 2.0 * BOX_HALF_SIDE).abs() < 1e-15);
+            // ...and lies on the surface all along.
+            for t in [0.25, 0.5, 0.75] {
+                let q = [0, 1, 2].map(|a| points[i][a] + t * (points[j][a] - points[i][a]));
+                assert_eq!(Shape::Box.signed_distance(q), 0.0);
+            }
+            uses[i] += 1;
+            uses[j] += 1;
+        }
+        // Three edges meet at every corner.
+        assert_eq!(uses, [3; 8]);
+        for smooth in [Shape::Sphere, Shape::Torus] {
+            assert!(smooth.feature_points().is_empty() && smooth.feature_segments().is_empty());
+        }
     }
 
     #[test]
