@@ -22,6 +22,25 @@ fn meshes() -> &'static [(Shape, Resolution, TetMesh)] {
     })
 }
 
+/// Box meshes: the three built-in ones and one body of each published drop scene size.
+fn boxes() -> &'static [(String, TetMesh)] {
+    static BOXES: OnceLock<Vec<(String, TetMesh)>> = OnceLock::new();
+    BOXES.get_or_init(|| {
+        let mut all: Vec<(String, TetMesh)> = meshes()
+            .iter()
+            .filter(|(shape, _, _)| *shape == Shape::Box)
+            .map(|(_, res, mesh)| (format!("{res:?}"), mesh.clone()))
+            .collect();
+        // A drop scene of n nodes has round(n / 2500) bodies of n / bodies nodes each.
+        for size in [3858usize, 4737, 7282, 10223, 20587, 38233] {
+            let bodies = (size as f64 / 2500.0).round().max(1.0) as usize;
+            let mesh = stuffed_with_nodes(Shape::Box, size / bodies).expect("reachable target");
+            all.push((format!("of drop {size}"), mesh));
+        }
+        all
+    })
+}
+
 #[test]
 fn node_counts_are_close_to_table_2() {
     for (shape, res, mesh) in meshes() {
@@ -60,6 +79,86 @@ fn meshes_are_valid_and_positive() {
 }
 
 #[test]
+fn box_tets_stay_well_shaped_after_snapping_to_the_edges() {
+    // Pulling rows of nodes onto the box's edges squashes the tets beside them; the
+    // relaxation that follows must leave them as good as plain stuffing makes them.
+    for (label, mesh) in boxes() {
+        let mut worst_quality = f64::INFINITY;
+        let mut worst_angle = f64::INFINITY;
+        for t in 0..mesh.tets.len() {
+            let p = mesh.tet_positions(t).expect("indices in range");
+            worst_quality = worst_quality.min(mean_ratio(p));
+            worst_angle = worst_angle.min(min_dihedral_degrees(p));
+        }
+        println!("box {label}: worst mean ratio {worst_quality:.3}, smallest dihedral angle {worst_angle:.2} degrees");
+        assert!(worst_quality > 0.5, "box {label}: {worst_quality}");
+        assert!(worst_angle > 20.0, "box {label}: {worst_angle}");
+    }
+}
+
+#[test]
+fn box_edges_are_straight_and_corners_are_nodes() {
+    let points = Shape::Box.feature_points();
+    let segments = Shape::Box.feature_segments();
+    for (label, mesh) in boxes() {
+        let faces = mesh.surface_triangles();
+        for c in &points {
+            assert!(mesh.positions.contains(c), "box {label} lacks corner {c:?}");
+        }
+        // No triangle cuts across an edge: each lies in one face of the cube.
+        for f in &faces {
+            let p = f.map(|v| mesh.positions[v as usize]);
+            let in_a_face =
+                (0..3).any(|axis| [-0.25, 0.25].iter().any(|&side| p.iter().all(|q| (q[axis] - side).abs() <= 1e-12)));
+            assert!(in_a_face, "box {label}: triangle {p:?} cuts across an edge");
+        }
+        let mut edge_lengths = 0.0;
+        let mut edge_count = 0;
+        for f in &faces {
+            for k in 0..3 {
+                edge_lengths += dist(mesh.positions[f[k] as usize], mesh.positions[f[(k + 1) % 3] as usize]);
+                edge_count += 1;
+            }
+        }
+        let mean_edge = edge_lengths / edge_count as f64;
+        let surface = mesh.surface_nodes();
+        let mut on_edges = 0;
+        for &[i, j] in &segments {
+            let (a, b) = (points[i], points[j]);
+            // Every surface node close to the edge is on it: nothing is left a little off
+            // it, which is what draws a saw-tooth.
+            let mut worst: f64 = 0.0;
+            for &v in &surface {
+                let d = distance_to_segment(mesh.positions[v as usize], a, b);
+                if d < 0.25 * mean_edge {
+                    worst = worst.max(d);
+                    on_edges += 1;
+                }
+            }
+            assert!(worst <= 1e-12, "box {label}: a node {worst} m off the edge {a:?}-{b:?}");
+            // And the surface edges along it run the whole way from corner to corner.
+            let mut along = 0.0;
+            let mut seen = std::collections::BTreeSet::new();
+            for f in &faces {
+                for k in 0..3 {
+                    let (u, w) = (f[k].min(f[(k + 1) % 3]), f[k].max(f[(k + 1) % 3]));
+                    let (pu, pw) = (mesh.positions[u as usize], mesh.positions[w as usize]);
+                    let on = |p| distance_to_segment(p, a, b) <= 1e-12;
+                    if on(pu) && on(pw) && seen.insert((u, w)) {
+                        along += dist(pu, pw);
+                    }
+                }
+            }
+            assert!((along - dist(a, b)).abs() <= 1e-12, "box {label}: {along} m of mesh edges along {a:?}-{b:?}");
+        }
+        println!(
+            "box {label}: {} nodes, {on_edges} surface nodes on the 12 edges, mean surface edge {mean_edge:.4} m",
+            mesh.node_count()
+        );
+    }
+}
+
+#[test]
 fn volumes_match_the_bodies() {
     use std::f64::consts::PI;
     let exact = |shape: Shape| match shape {
@@ -72,7 +171,8 @@ fn volumes_match_the_bodies() {
         let rel = v / exact(*shape) - 1.0;
         println!("{shape:?} {res:?}: volume {v:.6} m^3 ({:+.3}%)", rel * 100.0);
         let tolerance = match shape {
-            Shape::Box => 0.02,
+            // The box's surface is its six faces exactly: corners and edges are meshed.
+            Shape::Box => 1e-12,
             Shape::Sphere => 0.05,
             Shape::Torus => 0.08,
         };
@@ -302,4 +402,24 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 
 fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
     dot(sub(a, b), sub(a, b)).sqrt()
+}
+
+fn distance_to_segment(p: [f64; 3], a: [f64; 3], b: [f64; 3]) -> f64 {
+    let d = sub(b, a);
+    let t = (dot(sub(p, a), d) / dot(d, d)).clamp(0.0, 1.0);
+    dist(p, [a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2]])
+}
+
+/// The smallest of a tet's six dihedral angles, in degrees.
+fn min_dihedral_degrees(p: [[f64; 3]; 4]) -> f64 {
+    let mut smallest = f64::INFINITY;
+    for (i, j, k, l) in [(0, 1, 2, 3), (0, 2, 1, 3), (0, 3, 1, 2), (1, 2, 0, 3), (1, 3, 0, 2), (2, 3, 0, 1)] {
+        // The angle at edge i-j between the faces through k and through l.
+        let e = sub(p[j], p[i]);
+        let n1 = cross(e, sub(p[k], p[i]));
+        let n2 = cross(e, sub(p[l], p[i]));
+        let cos = dot(n1, n2) / (dot(n1, n1) * dot(n2, n2)).sqrt();
+        smallest = smallest.min(cos.clamp(-1.0, 1.0).acos().to_degrees());
+    }
+    smallest
 }
