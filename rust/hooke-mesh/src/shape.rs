@@ -122,8 +122,7 @@ impl Shape {
         }
     }
 
-    /// The body's sharp corners (only the box has any): points of its surface where
-    /// the normal jumps in every direction.
+    /// The body's sharp corners, where three or more faces meet (only the box has any).
     ///
     /// The mesher puts a node on each, so that the corners are not rounded off.
     pub fn feature_points(self) -> Vec<[f64; 3]> {

@@ -123,10 +123,7 @@ pub(crate) fn snap_boundary(mesh: &mut TetMesh, shape: Shape, h: f64) {
         let segment = &segments[k];
         let near = |v: u32| segment.distance(mesh.positions[v as usize]) <= MAX_FEATURE_MOVE * h;
         let allowed = |v: u32| v == to || (role[v as usize] == Role::Free && near(v));
-        let cost = |u: u32, v: u32| {
-            let (p, q) = (mesh.positions[u as usize], mesh.positions[v as usize]);
-            norm(sub(p, q)) + PATH_DISTANCE_WEIGHT * (segment.distance(p) + segment.distance(q))
-        };
+        let cost = |u: u32, v: u32| segment.step_cost(mesh.positions[u as usize], mesh.positions[v as usize]);
         let Some(path) = surface_graph.shortest_path(from, to, allowed, cost) else {
             continue;
         };
@@ -208,6 +205,15 @@ impl Segment {
 
     fn distance(&self, p: [f64; 3]) -> f64 {
         norm(sub(p, self.nearest(p)))
+    }
+
+    /// Cost of a path along the segment stepping from `p` to `q`: the step's length plus
+    /// the distances of its ends from the segment.
+    ///
+    /// Both terms obey the triangle inequality over a detour, so a cheapest path never
+    /// reaches a node through another one it could have stepped over directly.
+    fn step_cost(&self, p: [f64; 3], q: [f64; 3]) -> f64 {
+        norm(sub(p, q)) + PATH_DISTANCE_WEIGHT * (self.distance(p) + self.distance(q))
     }
 }
 
@@ -551,4 +557,56 @@ fn node_tets(mesh: &TetMesh) -> (Vec<usize>, Vec<usize>) {
         }
     }
     (start, tets)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn edge_paths_never_cut_a_corner_of_a_triangle() {
+        // A strip of triangles along the x axis between a row at y = 0.3 and a
+        // staggered one at y = -0.2, as beside a box edge whose nodes lie alternately
+        // on its two faces.
+        let mut positions = Vec::new();
+        for i in 0..6 {
+            positions.push([i as f64, 0.3, 0.0]);
+            positions.push([i as f64 + 0.5, -0.2, 0.0]);
+        }
+        let (a, b) = (|i: u32| 2 * i, |i: u32| 2 * i + 1);
+        let mut triangles = Vec::new();
+        for i in 0..5 {
+            triangles.push([a(i), a(i + 1), b(i)]);
+            triangles.push([b(i), b(i + 1), a(i + 1)]);
+        }
+        let graph =
+            Graph::new(positions.len(), triangles.iter().flat_map(|f| [[f[0], f[1]], [f[1], f[2]], [f[2], f[0]]]));
+        let segment = Segment { a: [0.0; 3], b: [5.0, 0.0, 0.0] };
+        let path = graph
+            .shortest_path(a(0), a(5), |_| true, |u, v| segment.step_cost(positions[u as usize], positions[v as usize]))
+            .expect("the strip is connected");
+        assert_eq!((path[0], path[path.len() - 1]), (a(0), a(5)));
+        // No two path nodes but consecutive ones share an edge, so no triangle has all
+        // three corners on the path (it would go flat on the line).
+        for i in 0..path.len() {
+            for j in i + 2..path.len() {
+                assert!(!graph.neighbours(path[i]).contains(&path[j]), "{path:?} skips from {i} to {j}");
+            }
+        }
+        // It follows the nearer row, which moves least onto the line.
+        assert!(path[1..path.len() - 1].iter().all(|&v| v % 2 == 1), "{path:?}");
+    }
+
+    #[test]
+    fn nodes_land_exactly_on_axis_edges() {
+        let segment = Segment { a: [0.25, 0.25, -0.25], b: [0.25, 0.25, 0.25] };
+        let q = segment.nearest([0.2317, 0.249, 0.1234]);
+        assert_eq!((q[0], q[1]), (0.25, 0.25));
+        assert!((q[2] - 0.1234).abs() < 1e-15);
+        // Beyond an end the nearest point is the corner itself.
+        assert_eq!(segment.nearest([0.3, 0.2, 0.4]), segment.b);
+        assert_eq!(segment.distance([0.25, 0.25, 0.0]), 0.0);
+        let corner = Segment { a: [0.25; 3], b: [0.25; 3] };
+        assert!((corner.distance([0.25, 0.25, 0.0]) - 0.25).abs() < 1e-15);
+    }
 }
