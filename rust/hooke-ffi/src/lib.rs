@@ -13,6 +13,10 @@
 //!   turn a Java `Surface` into the window pointer.
 //! - [`recommended_method`]: the method a work-precision study named for a
 //!   model and size ([`MethodTable`]), and [`apply_method`] to open a scene with it.
+//! - [`TimingWindow`]: the timing overlay's rolling statistics ([`timing`]:
+//!   nearest-rank percentiles); [`format`]: the overlay's and tables' numbers;
+//!   [`paper`]: the paper's Tables 1 and 3 (also `hooke paper`'s data);
+//!   [`benchmark`]: the benchmark screen's rows (Tables 1 and 3 rerun).
 //! - [`available_backends`], [`init_logging`].
 //! - [`HookeError`] (Kotlin: `HookeException`): every failure is a typed
 //!   case, and every exported call catches panics, so none crosses the FFI.
@@ -25,15 +29,23 @@ uniffi::setup_scaffolding!();
 #[cfg(target_os = "android")]
 mod android;
 mod backend;
+pub mod benchmark;
 mod config;
 mod error;
+pub mod format;
 mod gpu;
 mod logging;
 mod methods;
+pub mod paper;
 mod renderer;
 mod simulation;
+pub mod timing;
 
 pub use backend::{Backend, MAX_THREADS, available_backends};
+pub use benchmark::{
+    BenchmarkCell, BenchmarkRow, CellLimits, CellResult, CellTiming, PaperValue, benchmark_cell, benchmark_row,
+    benchmark_simulation, default_cell_limits,
+};
 pub use config::{
     DEFAULT_FRAME_TIME, GlobalSolve, Integrator, MAX_ITERATIONS, MAX_STEPS_PER_FRAME, ModelKind, SceneConfig, Scheme,
     Vector3,
@@ -41,5 +53,10 @@ pub use config::{
 pub use error::{HookeError, Result};
 pub use logging::{LogLevel, init_logging};
 pub use methods::{MethodChoice, MethodGoal, MethodTable, apply_method, recommended_method};
+pub use paper::{PaperTable, paper_column, paper_integrator_key, paper_ms, paper_source, paper_table, paper_tables};
 pub use renderer::{CameraPose, Renderer};
 pub use simulation::{GPU_CHECK_EVERY_CALLS, MAX_STEPS_PER_CALL, Simulation, StepReport};
+pub use timing::{
+    DEFAULT_TIMING_WINDOW, FrameTiming, TimingSnapshot, TimingSummary, TimingWindow, default_timing_window,
+    timing_percentile, timing_summary,
+};
