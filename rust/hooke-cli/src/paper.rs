@@ -5,7 +5,8 @@ use std::time::{Duration, Instant};
 
 use clap::Args;
 use hooke::{GlobalSolve, IntegratorKind, ProjectiveSettings, Scheme, Simulation};
-use serde::{Deserialize, Serialize};
+use hooke_ffi::paper;
+use serde::Serialize;
 
 use crate::bench::{progress, time_steps};
 use crate::error::CliError;
@@ -34,23 +35,6 @@ pub struct PaperArgs {
     /// JSON, one object per row
     #[arg(long)]
     pub json: bool,
-}
-
-#[derive(Deserialize)]
-struct PaperTables {
-    table1_cloth: PaperTable,
-    table3_mass_spring: PaperTable,
-}
-
-#[derive(Deserialize)]
-struct PaperTable {
-    #[serde(alias = "grid")]
-    #[serde(default)]
-    grid: Vec<String>,
-    nodes: Vec<usize>,
-    springs_paper: Vec<usize>,
-    /// integrator -> backend -> ms per size
-    ms: BTreeMap<String, BTreeMap<String, Vec<f64>>>,
 }
 
 /// One row: a size and an integrator, ours beside the paper's.
@@ -150,18 +134,6 @@ fn large_step_row(
     })
 }
 
-const PAPER_JSON: &str = include_str!("hong2016-tables.json");
-
-/// Paper column that an our backend is compared with.
-fn paper_column(table: u32, backend: &str) -> &'static str {
-    match (table, backend) {
-        (_, "serial") => "cpu",
-        (_, "threads" | "paper-mutex") => "threads",
-        (1, _) => "gpu",
-        _ => "gpu_threads",
-    }
-}
-
 fn paper_integrator(kind: IntegratorKind) -> &'static str {
     match kind {
         IntegratorKind::Euler => "semi_euler",
@@ -171,8 +143,8 @@ fn paper_integrator(kind: IntegratorKind) -> &'static str {
 }
 
 pub fn run(args: &PaperArgs) -> Result<(), CliError> {
-    let tables: PaperTables = serde_json::from_str(PAPER_JSON)
-        .map_err(|e| CliError::option("--table", format!("built-in paper data: {e}")))?;
+    // The tables' data and parsing are shared with the apps (hooke-ffi's `paper` module).
+    let tables = paper::built_in().map_err(|e| CliError::option("--table", format!("built-in paper data: {e}")))?;
     let (table, scene) = match args.table {
         1 => (&tables.table1_cloth, "cloth"),
         3 => (&tables.table3_mass_spring, "drop"),
@@ -202,8 +174,7 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
             return Err(CliError::BackendUnavailable { backend: b.to_string(), reason });
         }
     }
-    let sizes: Vec<String> =
-        if scene == "cloth" { table.grid.clone() } else { table.nodes.iter().map(|n| n.to_string()).collect() };
+    let sizes: Vec<String> = table.sizes();
     let wanted: Option<Vec<String>> = args.sizes.as_ref().map(|s| s.split(',').map(|t| t.trim().to_string()).collect());
     if let Some(bad) = wanted.iter().flatten().find(|s| !sizes.contains(s)) {
         return Err(CliError::option("--sizes", format!("{bad}: the paper's sizes are {}", sizes.join(", "))));
@@ -238,7 +209,7 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
             let paper: BTreeMap<String, f64> = pcols.iter().map(|(k, v)| (k.clone(), v[i])).collect();
             let speedup = ours
                 .iter()
-                .filter_map(|(b, ms)| paper.get(paper_column(args.table, b)).map(|p| (b.clone(), p / ms)))
+                .filter_map(|(b, ms)| paper.get(paper::column_for(args.table, b)).map(|p| (b.clone(), p / ms)))
                 .collect();
             let springs = base.model.spring_count();
             overall.set_message(format!("{} {} real-time factor", sizes[i], kind.name()));
@@ -323,7 +294,7 @@ fn print_markdown(table: u32, backends: &[&str], rows: &[Row]) {
         rule += "---:|";
     }
     for b in backends {
-        head += &format!(" × {b} vs paper {} |", paper_column(table, b));
+        head += &format!(" × {b} vs paper {} |", paper::column_for(table, b));
         rule += "---:|";
     }
     head += " auto dt | real time × (threads) |";
