@@ -1,6 +1,9 @@
 package dev.hooke.core
 
-import java.util.Locale
+import dev.hooke.CellResult
+import dev.hooke.formatSeconds
+import dev.hooke.formatSpeedup
+import dev.hooke.formatTableMs
 
 /**
  * A rerun table as text: markdown (to share) or aligned plain text (for a monospace view), with
@@ -8,18 +11,13 @@ import java.util.Locale
  * the paper's Nexus 7 ms by its column, the paper's time over ours, and the automatic dt.
  */
 object BenchmarkFormat {
-    /** ms as `hooke paper` prints them: 2733, 19.48, 0.0137; a dash for none. */
-    fun ms(value: Double?): String = when {
-        value == null || !value.isFinite() -> "–"
-        value >= 100 -> String.format(Locale.ROOT, "%.0f", value)
-        value >= 1 -> String.format(Locale.ROOT, "%.2f", value)
-        else -> String.format(Locale.ROOT, "%.4f", value)
-    }
+    /** ms as `hooke paper` prints them: 2733, 19.48, 0.0137; a dash for none (the Rust core's). */
+    fun ms(value: Double?): String = formatTableMs(value)
 
-    fun speedup(value: Double?): String =
-        if (value == null || !value.isFinite()) "–" else String.format(Locale.ROOT, "%.0f×", value)
+    /** The paper's time over ours: "12×" from 10, "1.5×" below. */
+    fun speedup(value: Double?): String = formatSpeedup(value)
 
-    fun dt(value: Double): String = String.format(Locale.ROOT, "%.2e s", value)
+    fun dt(value: Double): String = formatSeconds(value)
 
     fun title(result: BenchmarkResult): String {
         val where = result.device.ifEmpty { "this device" }
@@ -45,20 +43,21 @@ object BenchmarkFormat {
             "${r.springs} / ${r.springsPaperCount} (${r.paperSprings})",
             Catalog.name(r.integrator),
         ) +
-            result.plan.backends.map { b -> ms((r.cells[b] as? Cell.Measured)?.ms) } +
-            paperColumns(result).map { c -> ms(r.paper[c]) } +
+            result.plan.backends.map { b -> ms((r.cell(b) as? CellResult.Measured)?.timing?.medianMs) } +
+            paperColumns(result).map { c -> ms(r.paperMs[c]) } +
             result.plan.backends.map { b -> speedup(r.speedup(b)) } +
-            listOf(dt(r.autoDt))
+            listOf(dt(r.dt))
     }
 
     /** Why some cells are dashes: "gpu: reason" once per backend and reason. */
     fun notes(result: BenchmarkResult): List<String> =
         result.rows.flatMap { r ->
-            r.cells.mapNotNull { (b, c) ->
-                when (c) {
-                    is Cell.Unavailable -> "${Catalog.name(b)} not run: ${c.reason}"
-                    is Cell.Failed -> "${Catalog.name(b)} ${r.size} ${Catalog.name(r.integrator)} failed: ${c.reason}"
-                    is Cell.Measured -> null
+            r.cells.mapNotNull { cell ->
+                val b = cell.backend
+                when (val c = cell.result) {
+                    is CellResult.Unavailable -> "${Catalog.name(b)} not run: ${c.reason}"
+                    is CellResult.Failed -> "${Catalog.name(b)} ${r.size} ${Catalog.name(r.integrator)} failed: ${c.reason}"
+                    is CellResult.Measured -> null
                 }
             }
         }.distinct() + if (result.complete) emptyList() else listOf("cancelled after ${result.rows.size} rows")
@@ -96,6 +95,6 @@ object BenchmarkFormat {
         results.joinToString("\n") { markdown(it) } + if (source.isEmpty()) "" else "\nPaper: $source\n"
 
     private fun paperColumns(result: BenchmarkResult): List<String> =
-        result.rows.firstOrNull()?.paper?.keys?.toList()
+        result.rows.firstOrNull()?.paper?.map { it.column }
             ?: result.plan.backends.map { result.plan.table.paperColumn(it) }.distinct()
 }

@@ -1,26 +1,38 @@
 package dev.hooke.core
 
 import dev.hooke.Backend
+import dev.hooke.BenchmarkCell
+import dev.hooke.CellResult
+import dev.hooke.CellTiming
 import dev.hooke.Integrator
+import dev.hooke.PaperValue
 import org.junit.Assert.assertEquals
 import org.junit.Test
 
 class BenchmarkFormatTest {
     private val plan = BenchmarkPlan(PaperTableId.TABLE1, sizes = listOf("50x50", "700x500"), integrators = listOf(Integrator.EULER))
-    private fun row(size: String, nodes: Int, springs: Long, paperSprings: Long, cells: Map<Backend, Cell>, paper: Map<String, Double>, dt: Double) =
-        BenchmarkRow(PaperTableId.TABLE1, size, nodes, springs, nodes, paperSprings, Integrator.EULER, dt, cells, paper)
+    private fun row(size: String, nodes: Int, springs: Long, paperSprings: Long, cells: Map<Backend, CellResult>, paper: Map<String, Double>, dt: Double) =
+        BenchmarkRow(
+            1u, size, nodes.toUInt(), springs.toULong(), 2uL * springs.toULong(), nodes.toUInt(), paperSprings.toULong(), Integrator.EULER, dt,
+            cells.map { (b, c) -> BenchmarkCell(b, c) },
+            paper.map { (c, ms) -> PaperValue(c, ms) },
+            // As the Rust core pairs them: our backend's column of the paper over our median.
+            cells.map { (b, c) -> (c as? CellResult.Measured)?.let { m -> paper[PaperTableId.TABLE1.paperColumn(b)]?.div(m.timing.medianMs) } },
+        )
+
+    private fun measured(ms: Double, steps: Int) = CellResult.Measured(CellTiming(steps.toUInt(), ms, ms * 0.9, ms * 1.2, ms * 0.8, ms * 0.2))
 
     private val result = BenchmarkResult(
         plan,
         listOf(
             row(
                 "50x50", 2500, 14502, 29004,
-                mapOf(Backend.SERIAL to Cell.Measured(0.0137, 0.012, 0.01, 0.003, 200), Backend.THREADS to Cell.Measured(0.5, 0.4, 0.4, 0.1, 200), Backend.GPU to Cell.Unavailable("no adapter")),
+                mapOf(Backend.SERIAL to measured(0.0137, 200), Backend.THREADS to measured(0.5, 200), Backend.GPU to CellResult.Unavailable("no adapter")),
                 mapOf("cpu" to 19.475, "threads" to 6.60, "gpu" to 1.827), 2.99e-4,
             ),
             row(
                 "700x500", 350000, 2094002, 4188004,
-                mapOf(Backend.SERIAL to Cell.Measured(186.0, 180.0, 150.0, 36.0, 5), Backend.THREADS to Cell.Failed("unstable"), Backend.GPU to Cell.Unavailable("no adapter")),
+                mapOf(Backend.SERIAL to measured(186.0, 5), Backend.THREADS to CellResult.Failed("unstable"), Backend.GPU to CellResult.Unavailable("no adapter")),
                 mapOf("cpu" to 2733.484, "threads" to 586.35, "gpu" to 115.015), 8.72e-6,
             ),
         ),

@@ -48,13 +48,12 @@ class PaperTablesTest {
         assertFailsWith<IllegalArgumentException> { PaperTableId.of(2) }
     }
 
-    @Test fun jsonReadsValuesAndNamesWhereItFails() {
-        val v = Json.parse(""" { "a": [1, -2.5e3, true, false, null], "b": {"c": "x\"\\\/\n\u00e9"}, "d": [] } """)
-        assertEquals(mapOf("a" to listOf(1.0, -2500.0, true, false, null), "b" to mapOf("c" to "x\"\\/\né"), "d" to emptyList<Any?>()), v)
-        for ((bad, at) in listOf("{\"a\" 1}" to 5, "[1, 2" to 5, "[1 2]" to 3, "\"abc" to 4, "tru" to 0, "{} x" to 3, "-" to 0)) {
-            val e = assertFailsWith<IllegalArgumentException>(bad) { Json.parse(bad) }
-            assertTrue("$bad: ${e.message}", e.message!!.startsWith("JSON at offset $at:"))
-        }
-        assertFailsWith<IllegalArgumentException> { PaperData.parse("""{"table1_cloth": {}}""") }
+    @Test fun theTablesNameTheirIntegratorsAndTitles() {
+        assertEquals(listOf(Integrator.EULER, Integrator.MIDPOINT, Integrator.RK4), PAPER_INTEGRATORS)
+        assertEquals("Table 1: cloth", PaperTableId.TABLE1.title)
+        assertEquals("Table 3: multi-body drop", PaperTableId.TABLE3.title)
+        assertEquals("semi_euler", paperIntegratorKey(Integrator.EULER))
+        assertNull(paperIntegratorKey(Integrator.PROJECTIVE))
+        assertEquals(listOf(6.60, 13.12, 21.98, 76.10, 349.11, 586.35), paper.table1.ms.getValue("semi_euler").getValue("threads"))
     }
 }

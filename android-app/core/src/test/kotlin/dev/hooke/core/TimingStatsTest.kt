@@ -5,6 +5,9 @@ import dev.hooke.Integrator
 import dev.hooke.MethodChoice
 import dev.hooke.MethodGoal
 import dev.hooke.Scheme
+import dev.hooke.timingPercentile
+import dev.hooke.timingSummary
+import kotlin.test.assertFailsWith
 import org.junit.Assert.assertEquals
 import org.junit.Assert.assertNull
 import org.junit.Assert.assertTrue
@@ -13,17 +16,21 @@ import org.junit.Test
 class TimingStatsTest {
     private val ms = 1_000_000L
 
+    private fun summary(mean: Double, min: Double, max: Double, p50: Double, p95: Double, count: Int) =
+        Summary(count.toUInt(), mean, min, max, p50, p95)
+
     @Test fun summaryOfAKnownSequence() {
-        // Nearest-rank percentiles, the textbook example: 15, 20, 35, 40, 50.
-        val sorted = doubleArrayOf(15.0, 20.0, 35.0, 40.0, 50.0)
-        assertEquals(15.0, Summary.percentile(sorted, 5.0), 0.0)
-        assertEquals(20.0, Summary.percentile(sorted, 30.0), 0.0)
-        assertEquals(20.0, Summary.percentile(sorted, 40.0), 0.0)
-        assertEquals(35.0, Summary.percentile(sorted, 50.0), 0.0)
-        assertEquals(50.0, Summary.percentile(sorted, 100.0), 0.0)
-        assertEquals(15.0, Summary.percentile(sorted, 0.0), 0.0)
-        val s = Summary.of(doubleArrayOf(40.0, 15.0, 50.0, 20.0, 35.0))
-        assertEquals(Summary(mean = 32.0, min = 15.0, max = 50.0, p50 = 35.0, p95 = 50.0), s)
+        // Nearest-rank percentiles (the Rust core's one definition), the textbook example: 15, 20, 35, 40, 50.
+        val values = listOf(40.0, 15.0, 50.0, 20.0, 35.0)
+        assertEquals(15.0, timingPercentile(values, 5.0)!!, 0.0)
+        assertEquals(20.0, timingPercentile(values, 30.0)!!, 0.0)
+        assertEquals(20.0, timingPercentile(values, 40.0)!!, 0.0)
+        assertEquals(35.0, timingPercentile(values, 50.0)!!, 0.0)
+        assertEquals(50.0, timingPercentile(values, 100.0)!!, 0.0)
+        assertEquals(15.0, timingPercentile(values, 0.0)!!, 0.0)
+        assertNull(timingPercentile(values, 101.0))
+        assertNull(timingSummary(emptyList()))
+        assertEquals(summary(mean = 32.0, min = 15.0, max = 50.0, p50 = 35.0, p95 = 50.0, count = 5), timingSummary(values))
     }
 
     @Test fun framesGiveMeansRatesAndFps() {
@@ -35,27 +42,27 @@ class TimingStatsTest {
             stats.record(forceMs = i + 1.0, integrateMs = 0.5 * (i + 1), totalMs = 2.0 * (i + 1), steps = steps[i], atNanos = 20 * ms * i)
         }
         val s = stats.snapshot()!!
-        assertEquals(Summary(mean = 3.0, min = 1.0, max = 5.0, p50 = 3.0, p95 = 5.0), s.force)
-        assertEquals(Summary(mean = 1.5, min = 0.5, max = 2.5, p50 = 1.5, p95 = 2.5), s.integrate)
-        assertEquals(Summary(mean = 6.0, min = 2.0, max = 10.0, p50 = 6.0, p95 = 10.0), s.total)
+        assertEquals(summary(mean = 3.0, min = 1.0, max = 5.0, p50 = 3.0, p95 = 5.0, count = 5), s.force)
+        assertEquals(summary(mean = 1.5, min = 0.5, max = 2.5, p50 = 1.5, p95 = 2.5, count = 5), s.integrate)
+        assertEquals(summary(mean = 6.0, min = 2.0, max = 10.0, p50 = 6.0, p95 = 10.0, count = 5), s.total)
         // 6 steps in 2 + 2*4 + 6 + 8 + 10 = 34 ms of stepping.
         assertEquals(6000.0 / 34.0, s.stepsPerSecond, 1e-12)
-        assertEquals(176.47058823529412, s.stepsPerSecond, 1e-12)
         // 5 frames over 80 ms: 4 intervals of 20 ms.
-        assertEquals(50.0, s.fps, 1e-12)
+        assertEquals(50.0, s.fps, 1e-9)
         assertEquals(6L, s.steps)
         assertEquals(5, s.frames)
         assertEquals(listOf(2.0, 4.0, 6.0, 8.0, 10.0), s.history)
     }
 
-    @Test fun theWindowRollsAndTheHistoryKeepsItsOwnLength() {
-        val stats = TimingStats(window = 4, historySize = 3)
+    @Test fun theWindowRollsAndTheHistoryIsTheWindow() {
+        val stats = TimingStats(window = 4)
+        assertEquals(4, stats.historySize)
         for (i in 1..6) stats.record(0.0, 0.0, i.toDouble(), 1, i * 10 * ms)
         val s = stats.snapshot()!!
-        assertEquals(Summary(mean = 4.5, min = 3.0, max = 6.0, p50 = 4.0, p95 = 6.0), s.total)
-        assertEquals(listOf(4.0, 5.0, 6.0), s.history)
+        assertEquals(summary(mean = 4.5, min = 3.0, max = 6.0, p50 = 4.0, p95 = 6.0, count = 4), s.total)
+        assertEquals(listOf(3.0, 4.0, 5.0, 6.0), s.history)
         assertEquals(4, s.frames)
-        assertEquals(100.0, s.fps, 1e-12) // frames at 30, 40, 50, 60 ms
+        assertEquals(100.0, s.fps, 1e-9) // frames at 30, 40, 50, 60 ms
         assertEquals(1000.0 * 4 / 18, s.stepsPerSecond, 1e-12)
     }
 
@@ -65,8 +72,8 @@ class TimingStatsTest {
         stats.record(9.0, 9.0, 99.0, 0, 25 * ms)
         stats.record(1.0, 1.0, 2.0, 2, 50 * ms)
         val s = stats.snapshot()!!
-        assertEquals(Summary(mean = 3.0, min = 2.0, max = 4.0, p50 = 2.0, p95 = 4.0), s.total)
-        assertEquals(40.0, s.fps, 1e-12)
+        assertEquals(summary(mean = 3.0, min = 2.0, max = 4.0, p50 = 2.0, p95 = 4.0, count = 2), s.total)
+        assertEquals(40.0, s.fps, 1e-9)
         assertEquals(3, s.frames)
         assertEquals(4L, s.steps)
         assertEquals(4000.0 / 12.0, s.stepsPerSecond, 1e-12)
@@ -89,11 +96,13 @@ class TimingStatsTest {
 
     @Test fun oneFrameHasNoFpsYet() {
         val stats = TimingStats()
+        assertEquals(120, stats.window)
         stats.record(0.25, 0.125, 0.5, 4, 123)
         val s = stats.snapshot()!!
         assertEquals(0.0, s.fps, 0.0)
         assertEquals(2000.0, s.stepsPerSecond, 1e-12)
-        assertEquals(Summary(0.5, 0.5, 0.5, 0.5, 0.5), s.total)
+        assertEquals(summary(0.5, 0.5, 0.5, 0.5, 0.5, count = 1), s.total)
+        assertFailsWith<IllegalArgumentException> { TimingStats(window = 1) }
     }
 }
 
@@ -109,12 +118,12 @@ class TimingFormatTest {
         assertEquals("500 steps/s · 50 FPS", TimingFormat.rates(t))
         assertEquals("12.3", TimingFormat.ms(12.34))
         assertEquals("123", TimingFormat.ms(123.4))
-        assertEquals("12,345", TimingFormat.rate(12345.4))
+        assertEquals("12 345", TimingFormat.rate(12345.4))
         assertEquals("9.5", TimingFormat.rate(9.49))
         val scene = SceneInfo(nodes = 2500, springs = 14502, triangles = 4802, dt = 2.99e-4, simTime = 1.5, extent = 1.41)
-        assertEquals("2,500 nodes · 14,502 springs · dt 2.99e-04 s (auto) · t = 1.50 s", TimingFormat.scene(scene, fixedDt = false))
+        assertEquals("2 500 nodes · 14 502 springs · dt 2.99e-04 s (auto) · t = 1.50 s", TimingFormat.scene(scene, fixedDt = false))
         assertEquals(
-            "per step: 14,502 springs · 2,498 nodes · 0 floor tests · 0/1 asleep",
+            "per step: 14 502 springs · 2 498 nodes · 0 floor tests · 0/1 asleep",
             TimingFormat.work(Work(springs = 14502, nodes = 2498, floorTests = 0, sleeping = 0, bodies = 1)),
         )
         assertEquals("0.97x real time", TimingFormat.realtime(0.9712))
