@@ -1,74 +1,40 @@
-// Numbers as the overlay and the tables print them, and a text table rendered as markdown
-// (to share) or as aligned plain text (monospaced).
+// Numbers as the overlay and the tables print them (the Rust core formats them), and a text
+// table rendered as markdown (to share) or as aligned plain text (monospaced).
 import Foundation
 import Hooke
 
 public enum Format {
-    /// ms with the CLI's precision (`hooke paper`): 0 decimals from 100 ms, 2 from 1 ms,
-    /// 4 below; "–" for none.
-    public static func ms(_ value: Double?) -> String {
-        guard let m = value, m.isFinite else { return "–" }
-        if m >= 100 { return String(format: "%.0f", m) }
-        if m >= 1 { return String(format: "%.2f", m) }
-        return String(format: "%.4f", m)
-    }
+    /// The overlay's ms: three significant figures where they fit (0.0123, 1.23, 12.3, 123);
+    /// "–" for none.
+    public static func ms(_ value: Double?) -> String { formatMs(value: value) }
+
+    /// ms as the benchmark tables print them (`hooke paper`'s precision): 2733, 19.48, 0.0137.
+    public static func tableMs(_ value: Double?) -> String { formatTableMs(value: value) }
 
     /// Seconds: 3 decimals from 0.1 s, else 3 significant digits in exponent form ("1.50e-04 s").
-    public static func seconds(_ value: Double) -> String {
-        guard value.isFinite else { return "\(value) s" }
-        if abs(value) >= 0.1 || value == 0 { return String(format: "%.3f s", value) }
-        return String(format: "%.2e s", value)
-    }
+    public static func seconds(_ value: Double) -> String { formatSeconds(value: value) }
 
-    /// A count per second, no decimals, thin groups of three ("12 345"); "–" for none.
-    public static func rate(_ value: Double?) -> String {
-        guard let v = value, v.isFinite else { return "–" }
-        return grouped(Int(v.rounded()))
-    }
+    /// A rate: one decimal below 10, else an integer in groups of three ("12 345"); "–" for none.
+    public static func rate(_ value: Double?) -> String { formatRate(value: value) }
 
-    /// Frames per second, one decimal; "–" for none.
-    public static func fps(_ value: Double?) -> String {
-        guard let v = value, v.isFinite else { return "–" }
-        return String(format: "%.1f", v)
-    }
+    /// Frames per second, as any rate.
+    public static func fps(_ value: Double?) -> String { formatRate(value: value) }
 
     /// How many times faster ours is than the paper's: "12×" from 10, "1.5×" below; "–" for none.
-    public static func speedup(_ value: Double?) -> String {
-        guard let v = value, v.isFinite, v > 0 else { return "–" }
-        return v >= 10 ? String(format: "%.0f×", v) : String(format: "%.1f×", v)
-    }
+    public static func speedup(_ value: Double?) -> String { formatSpeedup(value: value) }
 
     /// Simulated seconds per second of stepping: "0.97x real time", "14x real time"; "–" for none.
-    public static func realtime(_ factor: Double?) -> String {
-        guard let f = factor, f.isFinite else { return "– real time" }
-        return f < 10 ? String(format: "%.2fx real time", f) : String(format: "%.0fx real time", f)
-    }
+    public static func realtime(_ factor: Double?) -> String { formatRealtime(factor: factor) }
 
     /// A length in metres as cm, mm or m, whichever reads best: "3.7 cm", "0.42 mm", "2.0e-06 m".
-    public static func length(_ m: Double) -> String {
-        guard m.isFinite else { return "–" }
-        if m >= 0.01 { return String(format: "%.1f cm", m * 100) }
-        if m >= 1e-4 { return String(format: "%.2f mm", m * 1000) }
-        return String(format: "%.1e m", m)
-    }
+    public static func length(_ m: Double) -> String { formatLength(metres: m) }
 
     /// A method as the pickers name it: "euler", "projective bdf2 multigrid x8" (defaults left out).
-    public static func method(_ c: MethodChoice) -> String {
-        guard c.integrator == .projective else { return c.integrator.name }
-        return (["projective", c.scheme?.name, c.globalSolve?.name, c.iterations.map { "x\($0)" }] as [String?])
-            .compactMap { $0 }.joined(separator: " ")
-    }
+    public static func method(_ c: MethodChoice) -> String { formatMethod(choice: c) }
 
-    /// The applied method and its published error, e.g. "real time: projective bdf2 x8 · RMS
-    /// error 5.0 cm at 1 s (1.60x real time on pixel 8)", with the size it was measured at when
-    /// that is not the scene's, and a note when the table had no method meeting the goal.
+    /// The applied method and its published error (the Rust core's line).
     public static func published(_ c: MethodChoice, goal: MethodGoal) -> String {
-        let at = c.tEnd.map { $0 == $0.rounded() ? String(format: " at %.0f s", $0) : String(format: " at %.2f s", $0) } ?? ""
-        let machine = c.machine.map { " on \($0)" } ?? ""
-        let size = c.exactSize ? "" : " · measured at \(c.resolution)"
-        let unmet = c.goalMet ? "" : " · none met the goal"
-        return "\(goal.label.lowercased()): \(method(c)) · RMS error \(length(c.rmsErrorM))\(at) "
-            + "(\(realtime(c.realtimeFactor))\(machine))\(size)\(unmet)"
+        formatPublished(choice: c, goal: goal)
     }
 
     /// The work line of a step report: springs, nodes and floor tests per step, and the
@@ -79,15 +45,7 @@ public enum Format {
     }
 
     /// An integer with groups of three digits separated by spaces ("2 094 002").
-    public static func grouped(_ n: Int) -> String {
-        let digits = String(n.magnitude)
-        var out = ""
-        for (i, c) in digits.enumerated() {
-            if i > 0 && (digits.count - i) % 3 == 0 { out.append(" ") }
-            out.append(c)
-        }
-        return n < 0 ? "-" + out : out
-    }
+    public static func grouped(_ n: Int) -> String { formatCount(value: Int64(n)) }
 }
 
 /// A table of strings with a header row; numbers right-aligned.

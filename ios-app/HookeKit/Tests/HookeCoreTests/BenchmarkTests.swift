@@ -46,22 +46,22 @@ final class BenchmarkTests: XCTestCase {
             XCTAssertEqual(row.paperSprings, 29004)
             XCTAssertTrue(row.dt > 0 && row.dt < 1e-2, what)
             let name = ["semi_euler", "midpoint", "rk4"][k]
-            XCTAssertEqual(row.paper, ["cpu": paper.ms(size: 0, integrator: name, column: "cpu")!,
+            XCTAssertEqual(row.paperMs, ["cpu": paper.ms(size: 0, integrator: name, column: "cpu")!,
                                        "threads": paper.ms(size: 0, integrator: name, column: "threads")!,
                                        "gpu": paper.ms(size: 0, integrator: name, column: "gpu")!])
             for b in [Backend.serial, .threads] {
-                let t = try XCTUnwrap(row.cells[b]?.timing, "\(what) \(b.name): \(String(describing: row.cells[b]))")
+                let t = try XCTUnwrap(row.cell(b)?.timing, "\(what) \(b.name): \(String(describing: row.cell(b)))")
                 XCTAssertTrue((5...12).contains(t.steps), "\(t.steps)")
                 XCTAssertTrue(t.minMs > 0 && t.minMs <= t.medianMs && t.medianMs <= t.maxMs, "\(t)")
                 XCTAssertTrue(t.forceMs > 0 && t.forceMs <= t.maxMs, "\(t)")
-                XCTAssertEqual(row.speedup(b, in: paper)!, row.paper[paper.column(for: b.name)]! / t.medianMs, accuracy: 1e-12)
+                XCTAssertEqual(row.speedup(b)!, row.paperMs[paper.column(for: b)]! / t.medianMs, accuracy: 1e-12)
             }
             if let why = backends.first(where: { $0.backend == .gpu })!.unavailableReason {
-                XCTAssertEqual(row.cells[.gpu], .unavailable(why))
-                XCTAssertNil(row.speedup(.gpu, in: paper))
+                XCTAssertEqual(row.cell(.gpu), .unavailable(reason: why))
+                XCTAssertNil(row.speedup(.gpu))
             }
         }
-        XCTAssertEqual(report.rows[0].paper["cpu"], 19.475)
+        XCTAssertEqual(report.rows[0].paperMs["cpu"], 19.475)
         // The table: the paper's columns beside ours.
         let table = report.textTable
         XCTAssertEqual(table.header, ["size", "nodes (paper)", "springs: unique / paper count (paper)", "integrator",
@@ -70,7 +70,7 @@ final class BenchmarkTests: XCTestCase {
         XCTAssertEqual(table.rows.count, 3)
         let first = table.rows[0]
         XCTAssertEqual(Array(first[0..<4]), ["50x50", "2500 (2500)", "14502 / 29004 (29004)", "euler"])
-        XCTAssertEqual(first[4], Format.ms(report.rows[0].cells[.serial]!.timing!.medianMs))
+        XCTAssertEqual(first[4], Format.tableMs(report.rows[0].cell(.serial)!.timing!.medianMs))
         XCTAssertEqual(Array(first[7..<10]), ["19.48", "6.60", "1.83"])
         XCTAssertEqual(table.rows[2][7], "23.95") // rk4 cpu 23.954
         let md = report.markdown
@@ -99,9 +99,10 @@ final class BenchmarkTests: XCTestCase {
         XCTAssertEqual(row.paperSprings, 72951)
         XCTAssertEqual(abs(Double(row.nodes) - 3858) / 3858, 0, accuracy: 0.1, "drop 3858 has \(row.nodes) nodes")
         XCTAssertTrue(row.springs > UInt64(row.nodes))
-        XCTAssertEqual(row.paper, ["cpu": 33.43, "threads": 24.94, "gpu_threads": 10.93])
-        XCTAssertNotNil(row.cells[.serial]?.timing)
-        XCTAssertNotNil(row.cells[.threads]?.timing)
+        XCTAssertEqual(row.paperMs, ["cpu": 33.43, "threads": 24.94, "gpu_threads": 10.93])
+        XCTAssertEqual(row.paper.map(\.column), ["cpu", "threads", "gpu_threads"])
+        XCTAssertNotNil(row.cell(.serial)?.timing)
+        XCTAssertNotNil(row.cell(.threads)?.timing)
         XCTAssertEqual(report.textTable.header[6...8], ["paper cpu ms", "paper threads ms", "paper gpu_threads ms"])
         XCTAssertTrue(report.markdown.hasPrefix("### Table 3: multi-body drop, ms per step"))
         print(report.markdown)
@@ -114,9 +115,10 @@ final class BenchmarkTests: XCTestCase {
             progress: { if $0.label != "done" && $0.label != "cancelled" { cells += 1 } },
             isCancelled: { cells >= 2 })
         XCTAssertFalse(report.complete)
-        XCTAssertEqual(report.rows.count, 2, "euler finished; midpoint stopped before its cell")
-        XCTAssertNotNil(report.rows[0].cells[.serial]?.timing)
-        XCTAssertNil(report.rows[1].cells[.serial])
+        // Asked before each cell: midpoint's had started when the flag went up, rk4's had not.
+        XCTAssertEqual(report.rows.map(\.integrator), [.euler, .midpoint])
+        XCTAssertNotNil(report.rows[0].cell(.serial)?.timing)
+        XCTAssertNotNil(report.rows[1].cell(.serial)?.timing)
         XCTAssertTrue(report.markdown.contains("Cancelled before the last cell."))
         XCTAssertThrowsError(try BenchmarkRunner(plan: short(1, ["64x64"], [.serial]), backends: backends).run())
     }

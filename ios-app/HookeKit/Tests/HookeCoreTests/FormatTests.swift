@@ -7,39 +7,70 @@ import XCTest
 final class FormatTests: XCTestCase {
     static let allTests = [
         ("testNumbers", testNumbers),
+        ("testGoldenVectors", testGoldenVectors),
         ("testMethodLines", testMethodLines),
         ("testMarkdownTable", testMarkdownTable),
         ("testPlainTextTable", testPlainTextTable),
     ]
 
     func testNumbers() {
-        XCTAssertEqual(Format.ms(2733.484), "2733")
-        XCTAssertEqual(Format.ms(100), "100")
+        // The overlay's ms (three significant figures) and the tables' (`hooke paper`'s precision).
+        XCTAssertEqual(Format.ms(0.0312), "0.0312")
         XCTAssertEqual(Format.ms(6.6), "6.60")
-        XCTAssertEqual(Format.ms(1), "1.00")
-        XCTAssertEqual(Format.ms(0.5), "0.5000")
         XCTAssertEqual(Format.ms(nil), "–")
-        XCTAssertEqual(Format.ms(.nan), "–")
-        XCTAssertEqual(Format.seconds(1.5e-4), "1.50e-04 s")
-        XCTAssertEqual(Format.seconds(0.25), "0.250 s")
-        XCTAssertEqual(Format.seconds(0), "0.000 s")
-        XCTAssertEqual(Format.speedup(12.4), "12×")
-        XCTAssertEqual(Format.speedup(1.54), "1.5×")
-        XCTAssertEqual(Format.speedup(nil), "–")
-        XCTAssertEqual(Format.speedup(0), "–")
-        XCTAssertEqual(Format.rate(12345.6), "12 346")
-        XCTAssertEqual(Format.rate(nil), "–")
-        XCTAssertEqual(Format.fps(59.94), "59.9")
-        XCTAssertEqual(Format.grouped(2_094_002), "2 094 002")
-        XCTAssertEqual(Format.grouped(999), "999")
+        XCTAssertEqual(Format.tableMs(2733.484), "2733")
+        XCTAssertEqual(Format.tableMs(0.5), "0.5000")
+        XCTAssertEqual(Format.seconds(.nan), "– s")
+        XCTAssertEqual(Format.fps(59.94), "60")
+        XCTAssertEqual(Format.fps(nil), "–")
         XCTAssertEqual(Format.grouped(-1000), "-1 000")
-        XCTAssertEqual(Format.grouped(0), "0")
-        XCTAssertEqual(Format.realtime(0.9712), "0.97x real time")
-        XCTAssertEqual(Format.realtime(14.4), "14x real time")
-        XCTAssertEqual(Format.realtime(nil), "– real time")
-        XCTAssertEqual(Format.length(0.0372), "3.7 cm")
-        XCTAssertEqual(Format.length(4.2e-4), "0.42 mm")
-        XCTAssertEqual(Format.length(2e-6), "2.0e-06 m")
+    }
+
+    /// The golden vectors (rust/hooke-ffi/golden/app-core.tsv; the Rust tests and the Android
+    /// core's assert them too), through this module's `Format` and `TimingStatistics`.
+    func testGoldenVectors() throws {
+        func number(_ s: String) -> Double? { s == "none" ? nil : s == "nan" ? .nan : Double(s)! }
+        func totals(_ samples: String) throws -> WindowSummary {
+            var stats = TimingStatistics(window: 120)
+            for (i, v) in samples.split(separator: " ").enumerated() {
+                stats.record(TimingSample(steps: 1, forceMs: 0, integrateMs: 0, totalMs: Double(v)!), at: Double(i) / 60)
+            }
+            return try XCTUnwrap(stats.totalMs)
+        }
+        var checked = 0
+        for line in appCoreGoldenVectors().split(separator: "\n") where !line.hasPrefix("#") && !line.isEmpty {
+            let cols = line.split(separator: "\t", omittingEmptySubsequences: false).map(String.init)
+            XCTAssertEqual(cols.count, 3, String(line))
+            let (kind, input, want) = (cols[0], cols[1], cols[2])
+            let got: String
+            switch kind {
+            case "ms": got = Format.ms(number(input))
+            case "table_ms": got = Format.tableMs(number(input))
+            case "rate": got = Format.rate(number(input))
+            case "count": got = Format.grouped(Int(input)!)
+            case "speedup": got = Format.speedup(number(input))
+            case "realtime": got = Format.realtime(number(input))
+            case "length": got = Format.length(Double(input)!)
+            case "seconds": got = Format.seconds(Double(input)!)
+            case "summary":
+                let s = try totals(input)
+                let w = want.split(separator: " ").map { Double($0)! }
+                XCTAssertEqual(Double(s.count), w[0], String(line))
+                for (g, e) in zip([s.mean, s.min, s.max, s.p50, s.p95], w.dropFirst()) {
+                    XCTAssertEqual(g, e, accuracy: 1e-12 * e, String(line))
+                }
+                got = want
+            case "summary_ms":
+                let s = try totals(input)
+                got = "mean \(Format.ms(s.mean)) p95 \(Format.ms(s.p95))"
+            default:
+                XCTFail("unknown kind in \(line)")
+                continue
+            }
+            XCTAssertEqual(got, want, String(line))
+            checked += 1
+        }
+        XCTAssertGreaterThanOrEqual(checked, 40)
     }
 
     func testMethodLines() {

@@ -1,11 +1,12 @@
-// The embedded paper tables: the same as the CLI's JSON, and read the way the CLI reads them.
+// The paper tables as the Rust core reads them: the same as the CLI's JSON file.
 import Foundation
+import Hooke
 @testable import HookeCore
 import XCTest
 
 final class PaperTablesTests: XCTestCase {
     static let allTests = [
-        ("testEmbeddedCopyMatchesTheCliJson", testEmbeddedCopyMatchesTheCliJson),
+        ("testTheLibrarysTablesAreTheCliJson", testTheLibrarysTablesAreTheCliJson),
         ("testTablesReadAsThePaperPrintsThem", testTablesReadAsThePaperPrintsThem),
     ]
 
@@ -21,11 +22,21 @@ final class PaperTablesTests: XCTestCase {
         throw XCTSkip("hong2016-tables.json not reachable from here (set HOOKE_PAPER_JSON)")
     }
 
-    func testEmbeddedCopyMatchesTheCliJson() throws {
-        let file = try JSONSerialization.jsonObject(with: cliJson()) as? NSDictionary
-        let embedded = try JSONSerialization.jsonObject(with: Data(PaperTables.embeddedJSON.utf8)) as? NSDictionary
-        XCTAssertNotNil(file)
-        XCTAssertEqual(file, embedded, "PaperTables.swift's copy drifted from rust/hooke-cli/src/hong2016-tables.json")
+    func testTheLibrarysTablesAreTheCliJson() throws {
+        let file = try XCTUnwrap(try JSONSerialization.jsonObject(with: cliJson()) as? [String: Any])
+        XCTAssertEqual(file["source"] as? String, PaperTables.builtIn.source)
+        for (key, table) in [("table1_cloth", PaperTables.builtIn.table1), ("table3_mass_spring", PaperTables.builtIn.table3)] {
+            let raw = try XCTUnwrap(file[key] as? [String: Any], key)
+            XCTAssertEqual(raw["nodes"] as? [Int], table.nodes, key)
+            XCTAssertEqual(raw["springs_paper"] as? [Int], table.springsPaper, key)
+            let ms = try XCTUnwrap(raw["ms"] as? [String: [String: [Double]]], key)
+            for (integrator, columns) in ms {
+                for (column, values) in columns {
+                    XCTAssertEqual(values.indices.map { table.ms(size: $0, integrator: integrator, column: column) }, values,
+                                   "\(key) \(integrator) \(column)")
+                }
+            }
+        }
     }
 
     func testTablesReadAsThePaperPrintsThem() throws {
@@ -41,9 +52,12 @@ final class PaperTablesTests: XCTestCase {
         XCTAssertEqual(t.table3.ms(size: 0, integrator: "midpoint", column: "gpu_threads"), 11.21)
         XCTAssertNil(t.table1.ms(size: 6, integrator: "rk4", column: "gpu"))
         XCTAssertNil(t.table1.ms(size: 0, integrator: "verlet", column: "cpu"))
-        XCTAssertEqual(["serial", "threads", "paper-mutex", "gpu", "gpu-hybrid"].map(t.table1.column(for:)),
+        XCTAssertEqual([Backend.serial, .threads, .paperMutex, .gpu, .gpuHybrid].map(t.table1.column(for:)),
                        ["cpu", "threads", "threads", "gpu", "gpu"])
-        XCTAssertEqual(t.table3.column(for: "gpu-hybrid"), "gpu_threads")
+        XCTAssertEqual(t.table3.column(for: .gpuHybrid), "gpu_threads")
+        XCTAssertEqual(t.table1.title, "Table 1: cloth")
+        XCTAssertEqual(t.table3.backends, [.serial, .threads, .gpuHybrid])
+        XCTAssertEqual(t.table1.integrators, [.euler, .midpoint, .rk4])
         XCTAssertEqual(t.table3.model, "drop")
         XCTAssertNil(t.table(2))
     }
