@@ -27,7 +27,7 @@ compiled=$SECONDS
 
 RUN=(java -Djna.library.path="$LIB_DIR" -cp "$OUT/hooke-tests.jar:$KLIB/kotlin-stdlib.jar:$CP")
 export RUST_BACKTRACE=0
-"${RUN[@]}" org.junit.runner.JUnitCore dev.hooke.test.SimulationTest
+"${RUN[@]}" org.junit.runner.JUnitCore dev.hooke.test.SimulationTest dev.hooke.test.AppCoreTest
 tested=$SECONDS
 "${RUN[@]}" dev.hooke.test.BenchKt
 benched=$SECONDS
