@@ -45,7 +45,8 @@ data class TimingSnapshot(
  *
  * Each frame is one `Simulation.step(frames)` call: its per-step means of force, integrate and
  * total ms, the steps it took and the wall-clock time it ended at. A frame that took no step
- * still counts for the FPS but adds no timing. Thread-safe (the Rust window locks).
+ * still counts for the FPS but adds no timing. One stepping thread records; [snapshot] may be
+ * called from any thread (the Rust window locks) and hands out an immutable copy.
  */
 class TimingStats(val window: Int = defaultTimingWindow().toInt()) : AutoCloseable {
     init {
