@@ -78,7 +78,9 @@ test-fast:
 # Linux Swift, and the mobile-only Rust type-checked for Android and iOS.
 .PHONY: bindings test-kotlin test-swift test-readme check-mobile
 FFI_LIB_DIR := $(or $(CARGO_TARGET_DIR),target)/release
-BINDGEN := $(CARGO) run --release -q -p hooke-ffi --bin uniffi-bindgen -- generate --library $(FFI_LIB_DIR)/libhooke_ffi.so --no-format
+# The host library is a .dylib on macOS, where most app developers build.
+FFI_LIB_EXT := $(if $(filter Darwin,$(shell uname -s)),dylib,so)
+BINDGEN := $(CARGO) run --release -q -p hooke-ffi --bin uniffi-bindgen -- generate --library $(FFI_LIB_DIR)/libhooke_ffi.$(FFI_LIB_EXT) --no-format
 bindings: setup
 	$(CARGO) build --release -p hooke-ffi
 	rm -rf target/bindings

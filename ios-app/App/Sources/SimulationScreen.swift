@@ -236,7 +236,7 @@ struct TimingOverlay: View {
             row("total", statistics.totalMs, unit: "ms/step")
                 .accessibilityIdentifier("overlay.total")
             HStack {
-                Text("steps/s \(Format.rate(statistics.stepsPerSecond?.mean))")
+                Text("steps/s \(Format.rate(statistics.snapshot?.stepsPerSecond))")
                     .accessibilityIdentifier("overlay.stepsPerSecond")
                 Text("FPS \(Format.fps(statistics.fps))")
                     .accessibilityIdentifier("overlay.fps")

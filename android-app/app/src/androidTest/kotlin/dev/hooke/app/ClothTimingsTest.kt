@@ -49,8 +49,9 @@ class ClothTimingsTest {
         assertTrue(textOf("timing-integrate"), Regex("""^integrate [0-9.]+ ms$""").matches(textOf("timing-integrate")))
         // Steps per second and a frame rate once a few frames have gone by.
         compose.waitUntil(15_000) {
-            val m = Regex("""^([0-9.,]+) steps/s · ([0-9.,]+) FPS$""").find(textOf("timing-rate"))
-            m != null && m.groupValues[1].replace(",", "").toDouble() > 0 && m.groupValues[2].replace(",", "").toDouble() > 1
+            val m = Regex("""^([0-9., ]+) steps/s · ([0-9., ]+) FPS$""").find(textOf("timing-rate"))
+            m != null && m.groupValues[1].filter { it != ',' && it != ' ' }.toDouble() > 0 &&
+                m.groupValues[2].filter { it != ',' && it != ' ' }.toDouble() > 1
         }
         compose.onNodeWithTag("pause").performClick()
         compose.onNodeWithTag("start").assertTextContains("Resume")
