@@ -26,6 +26,7 @@ pub mod simd;
 pub mod state;
 pub mod strain;
 pub mod study;
+pub mod timestep;
 mod vec3s;
 
 pub use active::ActiveSet;
@@ -38,9 +39,10 @@ pub use model::{Model, Springs};
 pub use mutex::PaperMutex;
 pub use real::Real;
 pub use scene::{ClothSpec, Contact, DropSpec, Scene, SceneError, TetMaterial, TetSpec};
-pub use sim::{SimError, Simulation, SleepPolicy, TimeStep};
+pub use sim::{SimError, Simulation, SleepPolicy};
 pub use simd::SimdLevel;
 pub use state::State;
+pub use timestep::TimeStep;
 pub use vec3s::Vec3s;
 
 pub use hooke_mesh;

@@ -1,13 +1,25 @@
 //! A running simulation: a scene, two states, an integrator and a backend.
+//! The runaway check is in [`guard`], sleeping in [`sleep`].
+
+mod guard;
+mod sleep;
 
 use std::sync::OnceLock;
+
+pub use guard::RUNAWAY_FACTOR;
+pub use sleep::SleepPolicy;
+
+pub use crate::timestep::TimeStep;
 
 use crate::active::ActiveSet;
 use crate::backend::{Backend, PhaseTimes};
 use crate::integrator::{Integrator, IntegratorKind};
 use crate::scene::Scene;
-use crate::study::{self, PowerIteration, Spectrum};
+use crate::study::spectrum::{PowerIteration, Spectrum, spectrum};
+use crate::timestep::{AUTO_MAX_DT, auto_dt};
 use crate::{Model, Real, State};
+use guard::Guard;
+use sleep::Rest;
 
 /// Why a simulation could not run.
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -20,123 +32,6 @@ pub enum SimError {
         "unstable at step {step} (t = {time:.6} s): the state is no longer finite, is running away, or a spring has doubled or collapsed; try dt <= {suggested_dt:.3e} s"
     )]
     Unstable { step: u64, time: f64, suggested_dt: f64 },
-}
-
-/// How a simulation picks its time step.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum TimeStep {
-    /// The scene's own dt (the benchmark step for the benchmark scenes).
-    Scene,
-    /// A safe fraction of the chosen integrator's stability bound at the
-    /// scene's `ω_max` ([`study::auto_dt`]); recomputed when the integrator
-    /// changes. The apps' default.
-    Auto,
-    /// A fixed step, seconds (finite, > 0).
-    Fixed(f64),
-}
-
-/// How many times faster than the scene's energy allows a node may move
-/// before the state counts as running away.
-pub const RUNAWAY_FACTOR: f64 = 10.0;
-
-/// A physical ceiling on node speeds: no node's kinetic energy can exceed the
-/// energy the scene can release, `E₀ + M |g| Δh(t)` (initial kinetic plus
-/// elastic energy, plus the work gravity can do on the whole mass falling
-/// `Δh(t) = size + v₀ t + |g| t²/2`), plus a floor of `M (1 m/s)²/2` so that
-/// a scene at rest has a ceiling too. Checked speed: `|v_i|` against
-/// `RUNAWAY_FACTOR · sqrt(2 E(t) / m_min)`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Guard {
-    e0: f64,
-    mass: f64,
-    min_mass: f64,
-    g: f64,
-    size: f64,
-    v0: f64,
-}
-
-impl Guard {
-    fn new<T: Real>(model: &Model<T>, s: &State<T>) -> Self {
-        let free = |i: &usize| model.node_inv_mass[*i] > T::ZERO;
-        let n = s.node_count();
-        let mass: f64 = (0..n).filter(free).map(|i| model.node_mass[i]).sum();
-        let min_mass = (0..n).filter(free).map(|i| model.node_mass[i]).fold(f64::INFINITY, f64::min);
-        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        let mut v0 = 0.0f64;
-        for i in 0..n {
-            let (p, v) = (s.pos.get(i), s.vel.get(i));
-            for c in 0..3 {
-                lo[c] = lo[c].min(p[c]);
-                hi[c] = hi[c].max(p[c]);
-            }
-            v0 = v0.max((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt());
-        }
-        let size = (0..3).map(|c| (hi[c] - lo[c]).max(0.0).powi(2)).sum::<f64>().sqrt();
-        let g = model.gravity.iter().map(|c| c.to_f64().powi(2)).sum::<f64>().sqrt();
-        let e0 = crate::energy::kinetic(model, s) + crate::energy::elastic(model, s);
-        Self { e0, mass, min_mass, g, size: if size.is_finite() { size } else { 0.0 }, v0 }
-    }
-
-    /// The largest allowed squared speed at time `t`, (m/s)².
-    fn speed_limit_sq(&self, t: f64) -> f64 {
-        if !(self.min_mass > 0.0 && self.min_mass.is_finite()) {
-            return f64::INFINITY;
-        }
-        let fall = self.size + self.v0 * t + 0.5 * self.g * t * t;
-        let energy = self.e0 + self.mass * self.g * fall + 0.5 * self.mass;
-        RUNAWAY_FACTOR * RUNAWAY_FACTOR * 2.0 * energy / self.min_mass
-    }
-
-    /// Whether the nodes `active` of the state have run away (any speed past
-    /// the ceiling, or NaN); other nodes are pinned or asleep.
-    fn runaway<T: Real>(&self, s: &State<T>, active: &ActiveSet) -> bool {
-        let limit = self.speed_limit_sq(s.time);
-        let (x, y, z) = (&s.vel.x, &s.vel.y, &s.vel.z);
-        let mut worst = 0.0f64;
-        for i in active.nodes().iter().flat_map(|r| r.clone()) {
-            let v2 = (x[i] * x[i] + y[i] * y[i] + z[i] * z[i]).to_f64();
-            if v2.is_nan() {
-                return true;
-            }
-            if v2 > worst {
-                worst = v2;
-                if worst > limit {
-                    return true;
-                }
-            }
-        }
-        false
-    }
-}
-
-/// When a body falls asleep: its RMS node speed (mass-weighted, so a few
-/// nodes jittering on the floor do not keep it awake) below `speed` (or, in a
-/// scene with a floor, below the contact jitter `2 |g| dt` if that is more)
-/// for `hold` seconds.
-/// A sleeping body is left out of every step (no springs, no updates, no
-/// floor tests) until a parameter change, a poke or a reset wakes it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SleepPolicy {
-    /// RMS speed below which a body counts as still, m/s.
-    pub speed: f64,
-    /// How long a body must stay still before it sleeps, s.
-    pub hold: f64,
-}
-
-impl Default for SleepPolicy {
-    /// 1 cm/s held for 0.5 s: a resting soft body's remaining vibration is
-    /// below it within seconds (README, "Skips") and under a millimetre in amplitude.
-    fn default() -> Self {
-        Self { speed: 0.01, hold: 0.5 }
-    }
-}
-
-/// A body's rest bookkeeping.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct Rest {
-    /// Seconds all its nodes have been slower than the policy's speed.
-    still: f64,
-    asleep: bool,
 }
 
 /// Steps a scene with a chosen integrator and backend, double-buffering the state.
@@ -220,7 +115,7 @@ impl<T: Real> Simulation<T> {
         let dt = match time_step {
             TimeStep::Scene => self.scene.dt,
             TimeStep::Fixed(dt) => dt,
-            TimeStep::Auto => study::auto_dt(self.integrator.kind(), self.spectrum()),
+            TimeStep::Auto => auto_dt(self.integrator.kind(), self.spectrum()),
         };
         // Also refused: a dt that f32 rounds to 0 or to infinity.
         if !(dt.is_finite() && dt > 0.0) || T::from_f64(dt) <= T::ZERO || !T::from_f64(dt).is_finite() {
@@ -249,7 +144,7 @@ impl<T: Real> Simulation<T> {
                 max_iterations: (4e7 / springs).clamp(50.0, 400.0) as usize,
                 ..PowerIteration::default()
             };
-            study::spectrum(&self.scene.model, &self.scene.initial.pos, settings)
+            spectrum(&self.scene.model, &self.scene.initial.pos, settings)
         })
     }
 
@@ -258,14 +153,14 @@ impl<T: Real> Simulation<T> {
     /// smaller: a step barely below the one that failed is no advice (and an
     /// f32 dt of one frame rounds above the f64 frame cap that auto steps have).
     pub fn suggested_dt(&self) -> f64 {
-        let auto = study::auto_dt(self.integrator.kind(), self.spectrum());
+        let auto = auto_dt(self.integrator.kind(), self.spectrum());
         let dt = self.dt();
         if auto < 0.9 * dt { auto } else { dt / 4.0 }
     }
 
     /// Steps per blow-up check in [`Simulation::run`]: one display frame's worth.
     pub fn steps_per_check(&self) -> u64 {
-        let per = study::AUTO_MAX_DT / self.dt();
+        let per = AUTO_MAX_DT / self.dt();
         if per.is_finite() { (per.ceil() as u64).clamp(1, 1 << 20) } else { 1 }
     }
 
@@ -316,103 +211,6 @@ impl<T: Real> Simulation<T> {
                 self.update_sleep();
             }
         }
-    }
-
-    /// Puts bodies that have been still long enough to sleep (one pass over
-    /// the awake bodies' velocities, once per frame's worth of steps).
-    fn update_sleep(&mut self) {
-        let Some(policy) = self.sleep else { return };
-        let elapsed = self.unchecked_steps as f64 * self.dt();
-        self.unchecked_steps = 0;
-        let model = &self.scene.model;
-        // Resting on the floor costs each contact node up to about g·dt of
-        // speed per step (gravity, then the projection's bounce): a body at
-        // rest is never slower than that, so the threshold is at least 2 g dt.
-        let g = model.gravity.iter().map(|c| c.to_f64().powi(2)).sum::<f64>().sqrt();
-        let jitter = if model.floor.is_some() { 2.0 * g * self.dt() } else { 0.0 };
-        let speed = policy.speed.max(jitter);
-        let limit = speed * speed;
-        let s = &mut self.states[self.cur];
-        let mut changed = false;
-        for (body, rest) in model.bodies.iter().zip(&mut self.rest) {
-            if rest.asleep {
-                continue;
-            }
-            let (mut mv2, mut mass) = (0.0, 0.0);
-            for i in body.nodes.clone() {
-                if model.node_inv_mass[i] > T::ZERO {
-                    let v = s.vel.get_t(i);
-                    mv2 += model.node_mass[i] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).to_f64();
-                    mass += model.node_mass[i];
-                }
-            }
-            // NaN never counts as still.
-            let still = mv2 < limit * mass;
-            rest.still = if still { rest.still + elapsed } else { 0.0 };
-            if rest.still >= policy.hold {
-                rest.asleep = true;
-                changed = true;
-                for c in s.vel.components_mut() {
-                    c[body.nodes.clone()].fill(T::ZERO);
-                }
-                log::debug!("{} sleeps at t = {:.3} s", body.name, s.time);
-            }
-        }
-        if changed {
-            self.active_changed();
-        }
-    }
-
-    /// After bodies fell asleep or woke: the new active set, and the other
-    /// buffer to be brought in line before the next step.
-    fn active_changed(&mut self) {
-        let rest = &self.rest;
-        self.active = ActiveSet::new(&self.scene.model, |b| !rest[b].asleep);
-        self.synced = false;
-        self.states[self.cur].accel_valid = false;
-    }
-
-    /// Wakes every body and rebuilds the active set (after a reset, a new
-    /// model, or a state stepped elsewhere).
-    fn wake_all(&mut self) {
-        self.rest = vec![Rest::default(); self.scene.model.bodies.len()];
-        self.unchecked_steps = 0;
-        self.active_changed();
-    }
-
-    /// Wakes the bodies holding any of `nodes` (sorted).
-    fn wake_nodes(&mut self, nodes: impl Iterator<Item = usize>) {
-        let bodies = &self.scene.model.bodies;
-        let mut changed = false;
-        for i in nodes {
-            let b = bodies.partition_point(|body| body.nodes.end <= i);
-            if let Some(rest) = self.rest.get_mut(b)
-                && bodies[b].nodes.contains(&i)
-            {
-                changed |= rest.asleep;
-                *rest = Rest::default();
-            }
-        }
-        if changed {
-            self.active_changed();
-        }
-    }
-
-    /// Turns sleeping on (with a policy) or off; off wakes every body.
-    pub fn set_sleep(&mut self, policy: Option<SleepPolicy>) {
-        self.sleep = policy;
-        if policy.is_none() {
-            self.wake_all();
-        }
-    }
-
-    pub fn sleep_policy(&self) -> Option<SleepPolicy> {
-        self.sleep
-    }
-
-    /// Bodies asleep now.
-    pub fn sleeping_bodies(&self) -> usize {
-        self.rest.iter().filter(|r| r.asleep).count()
     }
 
     /// What steps work on now.
