@@ -1,3 +1,4 @@
+// Long: the study's configuration, report types, runs and fits are one pipeline, read top to bottom.
 //! Work-precision: every integrator on a ladder of dt, in f64 and f32,
 //! against a converged float64 reference.
 //!
@@ -433,9 +434,9 @@ pub fn study(
 ) -> Result<AccuracyReport, BackendError> {
     let t_end = config.t_end;
     let spec = spectrum(&scene.model, &scene.initial.pos, PowerIteration::default());
-    let auto = |k: IntegratorKind| t_end / steps_for(t_end, super::auto_dt(k, &spec)) as f64;
+    let auto = |k: IntegratorKind| t_end / steps_for(t_end, crate::timestep::auto_dt(k, &spec)) as f64;
     let ladder = if config.frame_ladder {
-        frame_ladder(t_end, super::auto_dt(IntegratorKind::Euler, &spec))
+        frame_ladder(t_end, crate::timestep::auto_dt(IntegratorKind::Euler, &spec))
     } else if config.dts.is_empty() {
         default_ladder(scene, t_end, config.levels)
     } else {
