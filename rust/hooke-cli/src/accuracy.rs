@@ -1,3 +1,4 @@
+// Long: one subcommand; its options and its JSON, CSV, SVG and text outputs of the same report.
 //! `hooke accuracy`: a work-precision study against a converged float64 reference.
 
 use std::path::{Path, PathBuf};
@@ -88,10 +89,10 @@ fn projective_variants(args: &AccuracyArgs) -> Result<Vec<IntegratorKind>, CliEr
                 CliError::option("--global-solve", format!("{solve}: expected one of {}", names.join(", ")))
             })?;
             for &iterations in &args.iterations {
-                if !(1..=crate::bench::MAX_ITERATIONS).contains(&iterations) {
+                if !(1..=crate::projective::MAX_ITERATIONS).contains(&iterations) {
                     return Err(CliError::option(
                         "--iterations",
-                        format!("{iterations}: expected 1 to {}", crate::bench::MAX_ITERATIONS),
+                        format!("{iterations}: expected 1 to {}", crate::projective::MAX_ITERATIONS),
                     ));
                 }
                 kinds.push(IntegratorKind::Projective(ProjectiveSettings { scheme, solve, iterations, anderson }));
@@ -331,7 +332,7 @@ pub fn run(args: &AccuracyArgs) -> Result<(), CliError> {
     let label = args.scene.label();
     let scene = args.scene.build::<f64>()?;
     for &k in &integrators {
-        crate::bench::check_solve(k, &scene.model)?;
+        crate::projective::check_solve(k, &scene.model)?;
     }
     let config = AccuracyConfig {
         t_end: args.t_end,

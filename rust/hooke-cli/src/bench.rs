@@ -1,18 +1,20 @@
 //! `hooke bench`: time one or more (scene, integrator, backend) runs.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use clap::Args;
-use hooke::{
-    GlobalSolve, IntegratorKind, Layout, ProjectiveSettings, Real, Scene, Scheme, SimdLevel, Simulation, SolverStats,
-};
+use hooke::{IntegratorKind, Layout, Real, Scene, SimdLevel, Simulation};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
 use crate::error::CliError;
+use crate::gpu::BenchSteps;
+use crate::npy::write_npy;
+use crate::projective::{ProjectiveArgs, check_solve};
 use crate::rss;
 use crate::scenes::{self, SceneArgs, SceneLabel};
+use crate::timing::{Run, Timing, median};
 
 #[derive(Args, Clone, Debug)]
 pub struct BenchArgs {
@@ -128,34 +130,6 @@ pub struct Record {
     pub factorizations: Option<u64>,
 }
 
-/// Timings of a run of steps.
-#[derive(Clone, Copy, Debug)]
-pub struct Timing {
-    pub median_ms: f64,
-    pub min_ms: f64,
-    pub force_ms: f64,
-    pub integrate_ms: f64,
-    pub evals_per_step: f64,
-    pub steps: u64,
-    /// Work per step (mean, rounded), where counted.
-    pub work: Option<hooke::Work>,
-    pub sleeping_bodies: Option<usize>,
-    /// What the implicit integrators' solvers did (None for explicit ones and for `gpu`).
-    pub solver: Option<SolverStats>,
-}
-
-/// What a run was, beside its timing: the parts of a [`Record`] that differ by backend.
-pub struct Run {
-    pub nodes: usize,
-    pub springs: usize,
-    pub threads: usize,
-    pub layout: String,
-    pub precision: &'static str,
-    pub dt: f64,
-    pub adapter: Option<String>,
-    pub bodies: usize,
-}
-
 impl Record {
     /// The record of one timed run, with `sums` the position sums after the check steps.
     pub fn new(
@@ -214,15 +188,6 @@ impl Record {
             factorizations: timing.solver.and_then(|s| (s.factorizations > 0).then_some(s.factorizations)),
         }
     }
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    if v.len() % 2 == 1 { v[m] } else { 0.5 * (v[m - 1] + v[m]) }
 }
 
 /// Times `steps` steps (or fewer once `budget` is spent, but at least `min_steps`),
@@ -296,102 +261,6 @@ pub fn integrators(s: &str) -> Result<Vec<IntegratorKind>, CliError> {
         let names: Vec<_> = IntegratorKind::ALL.iter().map(|k| k.name()).collect();
         CliError::option("--integrator", format!("{s}: expected one of {}, or all", names.join(", ")))
     })
-}
-
-/// The projective options (`--scheme`, `--global-solve`, `--iterations`, `--acceleration`).
-#[derive(Clone, Debug, Default)]
-pub struct ProjectiveArgs<'a> {
-    pub scheme: Option<&'a str>,
-    pub global_solve: Option<&'a str>,
-    pub iterations: Option<u32>,
-    pub acceleration: Option<&'a str>,
-}
-
-/// Most local/global iterations per step accepted.
-pub const MAX_ITERATIONS: u32 = 100_000;
-
-impl ProjectiveArgs<'_> {
-    /// The settings they give, checked (defaults: [`ProjectiveSettings::DEFAULT`]).
-    pub fn settings(&self) -> Result<ProjectiveSettings, CliError> {
-        let mut p = ProjectiveSettings::DEFAULT;
-        if let Some(s) = self.scheme {
-            p.scheme = Scheme::parse(s).ok_or_else(|| {
-                let names: Vec<_> = Scheme::ALL.iter().map(|k| k.name()).collect();
-                CliError::option("--scheme", format!("{s}: expected one of {}", names.join(", ")))
-            })?;
-        }
-        if let Some(s) = self.global_solve {
-            p.solve = GlobalSolve::parse(s).ok_or_else(|| {
-                let names: Vec<_> = GlobalSolve::ALL.iter().map(|k| k.name()).collect();
-                CliError::option("--global-solve", format!("{s}: expected one of {}", names.join(", ")))
-            })?;
-        }
-        if let Some(n) = self.iterations {
-            if !(1..=MAX_ITERATIONS).contains(&n) {
-                return Err(CliError::option("--iterations", format!("{n}: expected 1 to {MAX_ITERATIONS}")));
-            }
-            p.iterations = n;
-        }
-        if let Some(a) = self.acceleration {
-            p.anderson = match a {
-                "anderson" => true,
-                "none" => false,
-                other => return Err(CliError::option("--acceleration", format!("{other}: expected anderson or none"))),
-            };
-        }
-        Ok(p)
-    }
-
-    /// Whether any projective option was given.
-    pub fn any(&self) -> bool {
-        self.scheme.is_some() || self.global_solve.is_some() || self.iterations.is_some() || self.acceleration.is_some()
-    }
-
-    /// `kinds` with every projective entry given these settings; an error
-    /// when they are given but no projective integrator is run.
-    pub fn apply(&self, kinds: &[IntegratorKind]) -> Result<Vec<IntegratorKind>, CliError> {
-        if self.any() && !kinds.iter().any(|k| k.is_projective()) {
-            let option = if self.scheme.is_some() {
-                "--scheme"
-            } else if self.global_solve.is_some() {
-                "--global-solve"
-            } else if self.iterations.is_some() {
-                "--iterations"
-            } else {
-                "--acceleration"
-            };
-            return Err(CliError::option(option, "applies to --integrator projective"));
-        }
-        let p = self.settings()?;
-        Ok(kinds.iter().map(|k| if k.is_projective() { IntegratorKind::Projective(p) } else { *k }).collect())
-    }
-}
-
-/// Refuses a global solve the scene cannot use (multigrid needs the cloth's grid).
-pub fn check_solve<T: Real>(kind: IntegratorKind, model: &hooke::Model<T>) -> Result<(), CliError> {
-    match kind {
-        IntegratorKind::Projective(p) if !p.solve.supports(model) => Err(CliError::option(
-            "--global-solve",
-            format!("{}: needs a regular grid (the cloth); this scene is a spring list", p.solve.name()),
-        )),
-        _ => Ok(()),
-    }
-}
-
-/// Writes positions as a float32 NumPy array of shape (nodes, 3), row-major.
-pub fn write_npy(path: &Path, pos: &hooke::Vec3s<impl Real>) -> Result<(), CliError> {
-    let n = pos.len();
-    let mut header = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({n}, 3), }}");
-    // Magic (6) + version (2) + length (2) + header, padded with spaces to a multiple of 64, ending in a newline.
-    let total = (10 + header.len() + 1).div_ceil(64) * 64;
-    header.extend(std::iter::repeat_n(' ', total - 10 - header.len() - 1));
-    header.push('\n');
-    let mut out = Vec::with_capacity(total + 12 * n);
-    out.extend_from_slice(b"\x93NUMPY\x01\x00");
-    out.extend_from_slice(&(header.len() as u16).to_le_bytes());
-    out.extend_from_slice(header.as_bytes());
-    out.extend_from_slice(&pos.to_le_f32_bytes());
-    std::fs::write(path, out).map_err(|source| CliError::Io { path: path.display().to_string(), source })
 }
 
 /// Parses a backend list (`all` = every one that runs here).
@@ -517,7 +386,11 @@ fn bench_one<T: Real>(
     layout: Option<Layout>,
 ) -> Result<Record, CliError> {
     if back == "gpu" {
-        return crate::gpu::bench_gpu(args, label, scene, kind, layout);
+        let ask =
+            BenchSteps { dt: args.dt, check_steps: args.check_steps, steps: args.steps, dump: args.dump.as_deref() };
+        return crate::gpu::bench_gpu(scene, kind, layout, &ask, |run, timing, sums| {
+            Record::new(label, kind, "gpu", run, args.check_steps, timing, sums)
+        });
     }
     let backend = scenes::make_backend::<T>(back, threads, layout, args.min_parallel)?;
     let nodes = scene.model.node_count();

@@ -10,15 +10,15 @@
 //! contains `HOOKE_GPU_ADAPTER`; `WGPU_BACKEND` picks the API (e.g. `vulkan`).
 
 use std::any::Any;
+use std::path::Path;
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 use hooke::{Backend, Cpu, GlobalSolve, IntegratorKind, Layout, Model, Real, Scene};
 use hooke_gpu::{ForceLayout, Gpu, GpuError, GpuHybrid, GpuOptions, GpuSimulation, SimOptions};
 
-use crate::bench::{BenchArgs, Record, Run, Timing};
 use crate::error::CliError;
-use crate::scenes::SceneLabel;
+use crate::timing::{Run, Timing, median};
 
 /// The GPU, opened once per process.
 fn gpu() -> Result<&'static Gpu, String> {
@@ -133,15 +133,6 @@ fn as_f32<T: Real>(scene: Scene<T>, kind: IntegratorKind) -> Result<Scene<f32>, 
     any.downcast::<Scene<f32>>().map(|s| *s).map_err(|_| unsupported_error::<T>(kind, "gpu"))
 }
 
-fn median(v: &mut [f64]) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    if v.len() % 2 == 1 { v[m] } else { 0.5 * (v[m - 1] + v[m]) }
-}
-
 /// Times `steps` steps of a device-resident simulation in batches (each
 /// `batch` steps recorded and submitted, then one wait), stopping once `budget` is spent after
 /// at least `min_steps`. Per-step times are batch time / batch size; the
@@ -218,22 +209,37 @@ pub fn time_gpu(
     time_batches(&mut sim, steps, min_steps, budget)
 }
 
+/// What `hooke bench` asks of a `gpu` run.
+pub struct BenchSteps<'a> {
+    /// The time step (None: the scene's).
+    pub dt: Option<f64>,
+    /// Steps run before the position sums are taken.
+    pub check_steps: u64,
+    /// Steps timed after them.
+    pub steps: u64,
+    /// Where to write the positions after the check steps.
+    pub dump: Option<&'a Path>,
+}
+
 /// `hooke bench` on `gpu`: the check steps in one run, then timed batches.
-pub fn bench_gpu<T: Real>(
-    args: &BenchArgs,
-    label: &SceneLabel,
+/// `record` makes the row from what ran, its timing and the position sums
+/// after the check steps; it runs while the simulation still holds its
+/// buffers, so the row's resident memory includes them.
+pub fn bench_gpu<T: Real, R>(
     scene: Scene<T>,
     kind: IntegratorKind,
     layout: Option<Layout>,
-) -> Result<Record, CliError> {
+    ask: &BenchSteps<'_>,
+    record: impl FnOnce(Run, &Timing, [f64; 3]) -> R,
+) -> Result<R, CliError> {
     if unsupported::<T>(kind, "gpu") {
         return Err(unsupported_error::<T>(kind, "gpu"));
     }
     let scene = as_f32(scene, kind)?;
     let (nodes, springs, bodies) = (scene.model.node_count(), scene.model.spring_count(), scene.model.bodies.len());
-    let mut sim = new_sim(&scene, kind, args.dt, layout)?;
+    let mut sim = new_sim(&scene, kind, ask.dt, layout)?;
     let err = |e| gpu_error("gpu", e);
-    sim.run(args.check_steps).map_err(err)?;
+    sim.run(ask.check_steps).map_err(err)?;
     let checked = sim.state().map_err(err)?;
     if !checked.is_finite() {
         return Err(CliError::Sim(hooke::SimError::Unstable {
@@ -243,10 +249,10 @@ pub fn bench_gpu<T: Real>(
         }));
     }
     let sums = checked.pos.sum_f64();
-    if let Some(path) = &args.dump {
-        crate::bench::write_npy(path, &checked.pos)?;
+    if let Some(path) = ask.dump {
+        crate::npy::write_npy(path, &checked.pos)?;
     }
-    let timing = time_batches(&mut sim, args.steps, args.steps, None)?;
+    let timing = time_batches(&mut sim, ask.steps, ask.steps, None)?;
     let run = Run {
         nodes,
         springs,
@@ -257,7 +263,7 @@ pub fn bench_gpu<T: Real>(
         adapter: Some(sim.adapter_name().to_string()),
         bodies,
     };
-    Ok(Record::new(label, kind, "gpu", run, args.check_steps, &timing, sums))
+    Ok(record(run, &timing, sums))
 }
 
 /// The GPU `hooke render` draws with (the one the GPU backends use).

@@ -5,12 +5,15 @@ mod bench;
 mod error;
 mod gpu;
 mod methods;
+mod npy;
 mod paper;
 mod plot;
+mod projective;
 mod render;
 mod rss;
 mod scenes;
 mod stability;
+mod timing;
 
 use std::process::ExitCode;
 
