@@ -14,27 +14,27 @@ fn close(got: f64, want: f64, rel: f64) {
 }
 
 #[test]
-fn cloth_50x50_f32_matches_design() {
+fn cloth_50x50_f32_matches_reference_sums() {
     let s = sums::<f32>(50, 50, Box::new(Cpu::serial()));
     close(s[1], -0.117140816, 1e-6);
     close(s[0] + s[1] + s[2], 2499.882870866783, 1e-9);
 }
 
 #[test]
-fn cloth_50x50_f64_matches_design() {
+fn cloth_50x50_f64_matches_reference_sums() {
     let s = sums::<f64>(50, 50, Box::new(Cpu::serial()));
     close(s[1], -0.117140745, 1e-7);
 }
 
 #[test]
-fn cloth_200x200_matches_design() {
+fn cloth_200x200_matches_reference_sums() {
     close(sums::<f32>(200, 200, Box::new(Cpu::serial()))[1], -0.113720760, 1e-6);
     close(sums::<f64>(200, 200, Box::new(Cpu::threads(2).unwrap()))[1], -0.113720781, 1e-7);
 }
 
 #[test]
 #[cfg_attr(debug_assertions, ignore = "slow unoptimised; run with --release")]
-fn cloth_700x500_matches_design() {
+fn cloth_700x500_matches_reference_sums() {
     let s = sums::<f32>(700, 500, Box::new(Cpu::threads(2).unwrap()));
     close(s[1], -0.080652701, 1e-6);
     close(s[0] + s[1] + s[2], 299928.3886053396, 1e-9);

@@ -1,3 +1,4 @@
+// Long: one integrator, its block preconditioner and its conjugate-gradient loop.
 //! Linearised implicit Euler (Baraff–Witkin), matrix-free conjugate gradients.
 
 use std::sync::Mutex;

@@ -1,3 +1,4 @@
+// Long: the test-equation bounds, and the bisection on scenes whose results are reported against them.
 //! Stability: the bound of the test equation at `ω_max`, and the largest
 //! stable dt measured by bisection on a scene.
 //!

@@ -1,3 +1,4 @@
+// Long: the settings, the integrator and its local/global loop; the global solves are in the submodules.
 //! Projective dynamics restricted to springs (Liu, Bargteil, O'Brien and
 //! Kavan 2013): implicit steps as the minimum of a quadratic-plus-projection
 //! objective, found by local/global iterations on a constant matrix.

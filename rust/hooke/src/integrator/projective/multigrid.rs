@@ -1,3 +1,4 @@
+// Long: one V-cycle solver; its grids, transfer operators and smoother only make sense together.
 //! The `multigrid` global solve (regular grids): one geometric V-cycle per
 //! local/global iteration instead of a sparse factor of the whole cloth.
 //!
