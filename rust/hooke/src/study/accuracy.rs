@@ -35,8 +35,8 @@
 
 use std::time::Instant;
 
+use super::measure::{SpringsF64, kinetic};
 use super::spectrum::{PowerIteration, spectrum};
-use super::{SpringsF64, kinetic};
 use crate::backend::Backend;
 use crate::cpu::{BackendError, Cpu};
 use crate::integrator::IntegratorKind;

@@ -36,8 +36,8 @@
 
 use std::time::Instant;
 
+use super::measure::{SpringsF64, kinetic, without_damping, without_gravity};
 use super::spectrum::{PowerIteration, Spectrum, spectrum};
-use super::{SpringsF64, without_damping, without_gravity};
 use crate::backend::Backend;
 use crate::integrator::IntegratorKind;
 use crate::{ActiveSet, Real, Scene, State};
@@ -476,7 +476,7 @@ impl<T: Real> Prepared<T> {
 
     /// Energy (kinetic + elastic; gravity is off), J.
     fn energy(&self, s: &State<T>) -> f64 {
-        super::kinetic(&self.scene.model, s) + self.springs.elastic(&s.pos)
+        kinetic(&self.scene.model, s) + self.springs.elastic(&s.pos)
     }
 
     /// Runs `kind` at `dt` over the horizon and judges it.
