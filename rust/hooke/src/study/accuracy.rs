@@ -1,3 +1,4 @@
+// Long: the study's configuration, report types, runs and fits are one pipeline, read top to bottom.
 //! Work-precision: every integrator on a ladder of dt, in f64 and f32,
 //! against a converged float64 reference.
 //!
@@ -34,8 +35,8 @@
 
 use std::time::Instant;
 
+use super::measure::{SpringsF64, kinetic};
 use super::spectrum::{PowerIteration, spectrum};
-use super::{SpringsF64, kinetic};
 use crate::backend::Backend;
 use crate::cpu::{BackendError, Cpu};
 use crate::integrator::IntegratorKind;
@@ -433,9 +434,9 @@ pub fn study(
 ) -> Result<AccuracyReport, BackendError> {
     let t_end = config.t_end;
     let spec = spectrum(&scene.model, &scene.initial.pos, PowerIteration::default());
-    let auto = |k: IntegratorKind| t_end / steps_for(t_end, super::auto_dt(k, &spec)) as f64;
+    let auto = |k: IntegratorKind| t_end / steps_for(t_end, crate::timestep::auto_dt(k, &spec)) as f64;
     let ladder = if config.frame_ladder {
-        frame_ladder(t_end, super::auto_dt(IntegratorKind::Euler, &spec))
+        frame_ladder(t_end, crate::timestep::auto_dt(IntegratorKind::Euler, &spec))
     } else if config.dts.is_empty() {
         default_ladder(scene, t_end, config.levels)
     } else {
