@@ -4,6 +4,10 @@
 //! under `#[target_feature]`; the fastest variant the CPU supports runs. No
 //! variant may contract `a*b+c` into an FMA (Rust never does unasked), so all
 //! variants give identical bits.
+//!
+//! Two kernels also have a hand-written pass chosen by level: the cloth stencil
+//! on x86-64 with AVX-512 (FMA, equal to round-off) and on aarch64 with NEON
+//! (the portable operations in their order, equal bit for bit).
 
 use std::sync::atomic::{AtomicU8, Ordering};
 
@@ -16,6 +20,9 @@ pub enum SimdLevel {
     Avx2 = 2,
     /// AVX-512 F/VL/DQ/BW (x86-64).
     Avx512 = 3,
+    /// NEON (aarch64): the baseline's compiled kernels plus the hand-written NEON stencil.
+    /// Ranked above the x86-64 levels only to keep one order; a CPU runs its own architecture's.
+    Neon = 4,
 }
 
 static FORCED: AtomicU8 = AtomicU8::new(0);
@@ -36,18 +43,38 @@ impl SimdLevel {
                 return SimdLevel::Avx2;
             }
         }
+        #[cfg(target_arch = "aarch64")]
+        if std::arch::is_aarch64_feature_detected!("neon") {
+            return SimdLevel::Neon;
+        }
         SimdLevel::Baseline
     }
 
-    /// The level kernels use now: the detected one, or a lower one set by [`SimdLevel::force`].
+    /// Whether this CPU runs kernels of this level.
+    fn runs(self, detected: SimdLevel) -> bool {
+        match self {
+            SimdLevel::Baseline => true,
+            // The x86-64 levels include the ones below them.
+            SimdLevel::Avx2 | SimdLevel::Avx512 => self <= detected && detected != SimdLevel::Neon,
+            SimdLevel::Neon => detected == SimdLevel::Neon,
+        }
+    }
+
+    /// The level kernels use now: the detected one, or with [`SimdLevel::force`] the best
+    /// this CPU runs that is not above the forced one.
     pub fn current() -> SimdLevel {
         let detected = Self::detected();
-        match FORCED.load(Ordering::Relaxed) {
+        let cap = match FORCED.load(Ordering::Relaxed) {
             1 => SimdLevel::Baseline,
-            2 => SimdLevel::Avx2.min(detected),
-            3 => SimdLevel::Avx512.min(detected),
-            _ => detected,
-        }
+            2 => SimdLevel::Avx2,
+            3 => SimdLevel::Avx512,
+            4 => SimdLevel::Neon,
+            _ => return detected,
+        };
+        [SimdLevel::Neon, SimdLevel::Avx512, SimdLevel::Avx2]
+            .into_iter()
+            .find(|l| *l <= cap && l.runs(detected))
+            .unwrap_or(SimdLevel::Baseline)
     }
 
     /// Caps the level (for benchmarks and tests comparing variants); `None` restores detection.
@@ -60,6 +87,7 @@ impl SimdLevel {
             SimdLevel::Baseline => "baseline",
             SimdLevel::Avx2 => "avx2",
             SimdLevel::Avx512 => "avx512",
+            SimdLevel::Neon => "neon",
         }
     }
 }
@@ -87,7 +115,7 @@ macro_rules! multiversion {
                     // SAFETY: the level is only reported when the CPU has these features.
                     $crate::simd::SimdLevel::Avx512 => return unsafe { avx512::<$T $(, $C)*>($($arg),*) },
                     $crate::simd::SimdLevel::Avx2 => return unsafe { avx2::<$T $(, $C)*>($($arg),*) },
-                    $crate::simd::SimdLevel::Baseline => {}
+                    $crate::simd::SimdLevel::Baseline | $crate::simd::SimdLevel::Neon => {}
                 }
             }
             $body::<$T $(, $C)*>($($arg),*)
