@@ -12,6 +12,7 @@ pub(crate) mod list;
 
 pub(crate) mod stencil;
 mod stencil_avx512;
+mod stencil_neon;
 
 use crate::model::{SpringParams, Springs};
 use crate::{Model, Real, Vec3s};

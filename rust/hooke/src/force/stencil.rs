@@ -100,9 +100,17 @@ impl<T: Real> Stencil<T> {
                 s.fit(g.w, block_rows, 1);
                 band_rows(&b, &mut s, terms)
             };
-            #[cfg(not(target_arch = "x86_64"))]
+            #[cfg(target_arch = "aarch64")]
+            let t = if super::stencil_neon::applies::<T>() {
+                s.fit(g.w, block_rows, 3);
+                super::stencil_neon::band(&b, &mut s, terms)
+            } else {
+                s.fit(g.w, block_rows, 1);
+                band_rows(&b, &mut s, terms)
+            };
+            #[cfg(not(any(target_arch = "x86_64", target_arch = "aarch64")))]
             s.fit(g.w, block_rows, 1);
-            #[cfg(not(target_arch = "x86_64"))]
+            #[cfg(not(any(target_arch = "x86_64", target_arch = "aarch64")))]
             let t = band_rows(&b, &mut s, terms);
             tally.add(&t);
         });
