@@ -9,6 +9,11 @@
 //! load zeros there and clear those lanes. Every row of a band, including the
 //! two it recomputes above itself, goes through the same function, so serial
 //! and threaded runs stay bit-identical.
+//!
+//! It runs only at a forced `SimdLevel::Neon`: the compiled portable kernel is
+//! already vectorised 4-wide with NEON, executes about as many instructions per
+//! node, and ran faster under emulation, so nothing shows this pass faster on a
+//! phone. It is kept to measure there.
 
 #![cfg(target_arch = "aarch64")]
 
@@ -93,38 +98,42 @@ fn lanes_below(i: usize, limit: usize) -> uint32x4_t {
     vcltq_u32(unsafe { vld1q_u32(IDX.as_ptr()) }, vdupq_n_u32(room))
 }
 
-/// 4 values of `s` from `at`; with `FULL` all 4 must lie inside `s`, otherwise
-/// only the first `min(4, s.len() - at)` are read and the rest are zero.
+/// 4 values from `p`; without `FULL` only the first `n` are read and the rest are zero.
+///
+/// # Safety
+/// The values read must lie inside one allocation.
 #[inline]
 #[target_feature(enable = "neon")]
-fn ld<const FULL: bool>(s: &[f32], at: usize) -> float32x4_t {
-    if FULL {
-        assert!(at + LANES <= s.len());
-        // SAFETY: the 4 values are inside `s` (checked above).
-        unsafe { vld1q_f32(s.as_ptr().add(at)) }
+unsafe fn ld<const FULL: bool>(p: *const f32, n: usize) -> float32x4_t {
+    let mut buf = [0.0f32; LANES];
+    let p = if FULL {
+        p
     } else {
-        let mut buf = [0.0f32; LANES];
-        let at = at.min(s.len());
-        let n = (s.len() - at).min(LANES);
-        buf[..n].copy_from_slice(&s[at..at + n]);
-        // SAFETY: buf holds 4 f32.
-        unsafe { vld1q_f32(buf.as_ptr()) }
-    }
+        // SAFETY: the caller's `n` values are readable.
+        unsafe { std::ptr::copy_nonoverlapping(p, buf.as_mut_ptr(), n) };
+        buf.as_ptr()
+    };
+    // SAFETY: 4 readable values (the caller's, or buf).
+    unsafe { vld1q_f32(p) }
 }
 
-/// Writes the first `n` lanes of `f` to `s[at..]` (all 4 with `FULL`).
+/// Writes 4 lanes of `f` to `p` (without `FULL`, the first `n`).
+///
+/// # Safety
+/// The slots written must lie inside one allocation that nothing else reads or writes meanwhile.
 #[inline]
 #[target_feature(enable = "neon")]
-fn st<const FULL: bool>(s: &mut [f32], at: usize, n: usize, f: float32x4_t) {
+unsafe fn st<const FULL: bool>(p: *mut f32, n: usize, f: float32x4_t) {
     if FULL {
-        assert!(at + LANES <= s.len());
-        // SAFETY: the 4 slots are inside `s` (checked above).
-        unsafe { vst1q_f32(s.as_mut_ptr().add(at), f) }
+        // SAFETY: 4 writable slots (the caller's).
+        unsafe { vst1q_f32(p, f) }
     } else {
         let mut buf = [0.0f32; LANES];
-        // SAFETY: buf holds 4 f32.
-        unsafe { vst1q_f32(buf.as_mut_ptr(), f) };
-        s[at..at + n].copy_from_slice(&buf[..n]);
+        // SAFETY: buf holds 4 f32; the caller's `n` slots are writable.
+        unsafe {
+            vst1q_f32(buf.as_mut_ptr(), f);
+            std::ptr::copy_nonoverlapping(buf.as_ptr(), p, n);
+        }
     }
 }
 
@@ -139,47 +148,6 @@ struct Grid<'a> {
     st: Spring,
     sh: Spring,
     bd: Spring,
-}
-
-impl<'a> Grid<'a> {
-    /// Row `j`'s positions and velocities (empty below the grid).
-    fn row(&self, j: usize) -> Row<'a> {
-        let r = if j < self.h { j * self.w..(j + 1) * self.w } else { 0..0 };
-        Row { x: self.x.map(|c| &c[r.clone()]), v: self.v.map(|c| &c[r.clone()]) }
-    }
-}
-
-/// One row's positions and velocities.
-#[derive(Clone, Copy)]
-struct Row<'a> {
-    x: [&'a [f32]; 3],
-    v: [&'a [f32]; 3],
-}
-
-impl Row<'_> {
-    /// 4 nodes from column `i` (velocities only with `DAMP`); without `FULL`,
-    /// columns past the row's end read as zero.
-    #[inline]
-    #[target_feature(enable = "neon")]
-    fn load<const DAMP: bool, const FULL: bool>(&self, i: usize) -> Nodes {
-        let x = self.x.map(|c| ld::<FULL>(c, i));
-        let v = if DAMP { self.v.map(|c| ld::<FULL>(c, i)) } else { [vdupq_n_f32(0.0); 3] };
-        Nodes { x, v }
-    }
-}
-
-#[inline]
-#[target_feature(enable = "neon")]
-fn load3<const FULL: bool>(buf: &Vec3s<f32>, i: usize) -> [float32x4_t; 3] {
-    [ld::<FULL>(&buf.x, i), ld::<FULL>(&buf.y, i), ld::<FULL>(&buf.z, i)]
-}
-
-#[inline]
-#[target_feature(enable = "neon")]
-fn store3<const FULL: bool>(buf: &mut Vec3s<f32>, i: usize, n: usize, f: [float32x4_t; 3]) {
-    st::<FULL>(&mut buf.x, i, n, f[0]);
-    st::<FULL>(&mut buf.y, i, n, f[1]);
-    st::<FULL>(&mut buf.z, i, n, f[2]);
 }
 
 /// Rolling buffers (f32 view of the band's scratch), by row parity (BV by row
@@ -200,119 +168,201 @@ struct Left {
     a: [float32x4_t; 3],
 }
 
-/// The rows a chunk reads: its own (`p`) and the two below (empty below the grid).
-struct Rows<'a> {
-    j: usize,
-    p: Row<'a>,
-    q: Row<'a>,
-    r: Row<'a>,
+/// Row `j`'s streams as pointers at column 0, made once per row after checking
+/// the lengths, so the chunks load and store without bounds checks: node rows
+/// j, j+1, j+2 (x then v components; null where the row does not exist), the
+/// rolling buffers written (row j) and read (rows above), the block's
+/// accelerations at row j's offset and the inverse masses (null without `acc`).
+struct Streams {
+    p: [*const f32; 6],
+    q: [*const f32; 6],
+    r: [*const f32; 6],
+    v: [*mut f32; 3],
+    d: [*mut f32; 3],
+    a: [*mut f32; 3],
+    bv: [*mut f32; 3],
+    vp: [*const f32; 3],
+    dp: [*const f32; 3],
+    ap: [*const f32; 3],
+    bp: [*const f32; 3],
+    acc: [*mut f32; 3],
+    inv_m: *const f32,
 }
 
-/// Evaluates the springs of row `j` at columns `i0..i0 + 4` (see [`row`]).
-/// `FULL` chunks have every column they read (up to `i0 + 5`) inside the row.
+impl Streams {
+    /// Checks that every stream holds what a row reads and writes: node rows of `w`, V and
+    /// BV of `w`, D and A of `w + 1`, accelerations of `w` from `off`.
+    fn new(gr: &Grid, j: usize, r: &mut Rolling, acc: Option<(&mut Vec3s<f32>, usize)>) -> Self {
+        let (w, h) = (gr.w, gr.h);
+        let (cur, prev, bcur, bprev) = (j % 2, (j + 1) % 2, j % 3, (j + 1) % 3);
+        let node_row = |k: usize| -> [*const f32; 6] {
+            if k >= h {
+                return [std::ptr::null(); 6];
+            }
+            let all = [gr.x[0], gr.x[1], gr.x[2], gr.v[0], gr.v[1], gr.v[2]];
+            all.map(|c| c[k * w..(k + 1) * w].as_ptr())
+        };
+        let wr = |b: &mut Vec3s<f32>, len: usize| -> [*mut f32; 3] {
+            [&mut b.x, &mut b.y, &mut b.z].map(|c| c[..len].as_mut_ptr())
+        };
+        let rd = |b: &Vec3s<f32>, len: usize| -> [*const f32; 3] { [&b.x, &b.y, &b.z].map(|c| c[..len].as_ptr()) };
+        let (acc, inv_m) = match acc {
+            Some((a, off)) => (wr_at(a, off, w), gr.inv_m[j * w..(j + 1) * w].as_ptr()),
+            None => ([std::ptr::null_mut(); 3], std::ptr::null()),
+        };
+        Streams {
+            p: node_row(j),
+            q: node_row(j + 1),
+            r: node_row(j + 2),
+            v: wr(r.v[cur], w),
+            d: wr(r.d[cur], w + 1),
+            a: wr(r.a[cur], w + 1),
+            bv: wr(r.bv[bcur], w),
+            vp: rd(r.v[prev], w),
+            dp: rd(r.d[prev], w + 1),
+            ap: rd(r.a[prev], w + 1),
+            bp: rd(r.bv[bprev], w),
+            acc,
+            inv_m,
+        }
+    }
+}
+
+/// Pointers to `len` slots of each component of `b` from `off` (checked).
+fn wr_at(b: &mut Vec3s<f32>, off: usize, len: usize) -> [*mut f32; 3] {
+    [&mut b.x, &mut b.y, &mut b.z].map(|c| c[off..off + len].as_mut_ptr())
+}
+
+/// Evaluates the springs of row `j` at columns `i0..i0 + 4` (see [`row`]) in the
+/// order the portable kernel sums them, each consumed as soon as it is made (fewer
+/// registers live). `FULL` chunks have every column they touch (up to `i0 + 5`)
+/// inside the row; the others read zeros past its end and clear those lanes.
+///
+/// # Safety
+/// `s` comes from [`Streams::new`] for row `j`, `i0 < w`, and with `FULL`, `i0 + 6 <= w`.
 #[inline]
 #[target_feature(enable = "neon")]
-fn chunk<const DAMP: bool, const BEND: bool, const GRAV: bool, const FULL: bool>(
+unsafe fn chunk<const DAMP: bool, const BEND: bool, const GRAV: bool, const ACC: bool, const FULL: bool>(
     gr: &Grid,
-    rows: &Rows,
+    s: &Streams,
+    j: usize,
     i0: usize,
-    r: &mut Rolling,
-    acc: Option<(&mut Vec3s<f32>, usize)>,
     left: &mut Left,
 ) {
-    let (w, h, j) = (gr.w, gr.h, rows.j);
-    let (cur, prev, bcur, bprev) = (j % 2, (j + 1) % 2, j % 3, (j + 1) % 3);
+    let (w, h) = (gr.w, gr.h);
     let (below1, below2) = (j + 1 < h, j + 2 < h);
     let zero = vdupq_n_f32(0.0);
-    let p0 = rows.p.load::<DAMP, FULL>(i0);
-    let p1 = rows.p.load::<DAMP, FULL>(i0 + 1);
-    let mut fh = spring::<DAMP>(&p0, &p1, gr.st);
+    // Columns of the row from i (all 4 in FULL chunks).
+    let n = |i: usize| if FULL { LANES } else { w.saturating_sub(i).min(LANES) };
+    let (n0, n1, n2) = (n(i0), n(i0 + 1), n(i0 + 2));
+    // SAFETY (every load and store below): a row's streams hold `w` (D and A `w + 1`)
+    // values from column 0 (Streams::new), and at most `n(i)` are touched from column i.
+    let nodes = |row: &[*const f32; 6], i: usize, n: usize| unsafe {
+        let x = [0, 1, 2].map(|c| ld::<FULL>(row[c].wrapping_add(i), n));
+        let v = if DAMP { [3, 4, 5].map(|c| ld::<FULL>(row[c].wrapping_add(i), n)) } else { [zero; 3] };
+        Nodes { x, v }
+    };
+    let load3 = |b: &[*const f32; 3], i: usize, n: usize| unsafe { b.map(|c| ld::<FULL>(c.wrapping_add(i), n)) };
+    let store3 = |b: &[*mut f32; 3], i: usize, n: usize, f: [float32x4_t; 3]| unsafe {
+        for c in 0..3 {
+            st::<FULL>(b[c].wrapping_add(i), n, f[c]);
+        }
+    };
+    // Springs to columns past the row's end do not exist (their lanes read zeros).
+    let clear = |f: [float32x4_t; 3], lanes_from: usize| if FULL { f } else { keep(f, lanes_below(lanes_from, w)) };
+    let p0 = nodes(&s.p, i0, n0);
+    let mut f = [zero; 3];
+    if ACC {
+        let fh = clear(spring::<DAMP>(&p0, &nodes(&s.p, i0 + 1, n1), gr.st), i0 + 1);
+        for c in 0..3 {
+            // Node i's springs from the left are lane i-1 of this chunk and the last of the one before.
+            f[c] = vsubq_f32(fh[c], vextq_f32::<3>(left.h[c], fh[c]));
+        }
+        left.h = fh;
+        if BEND {
+            let fbh = clear(spring::<DAMP>(&p0, &nodes(&s.p, i0 + 2, n2), gr.bd), i0 + 2);
+            for c in 0..3 {
+                f[c] = vaddq_f32(f[c], vsubq_f32(fbh[c], vextq_f32::<2>(left.bh[c], fbh[c])));
+            }
+            left.bh = fbh;
+        }
+    }
     // Missing rows below are not read; their springs are +0, as the portable kernel zeroes them.
-    let (mut fv, mut fd, mut fa) = if below1 {
-        let (q0, q1) = (rows.q.load::<DAMP, FULL>(i0), rows.q.load::<DAMP, FULL>(i0 + 1));
-        (spring::<DAMP>(&p0, &q0, gr.st), spring::<DAMP>(&p0, &q1, gr.sh), spring::<DAMP>(&p1, &q0, gr.sh))
-    } else {
-        ([zero; 3], [zero; 3], [zero; 3])
-    };
-    let (mut fbh, mut fb) = if BEND {
-        let p2 = rows.p.load::<DAMP, FULL>(i0 + 2);
-        let fb = if below2 { spring::<DAMP>(&p0, &rows.r.load::<DAMP, FULL>(i0), gr.bd) } else { [zero; 3] };
-        (spring::<DAMP>(&p0, &p2, gr.bd), fb)
-    } else {
-        ([zero; 3], [zero; 3])
-    };
-    if !FULL {
-        // Springs to columns past the row's end do not exist.
-        let (m0, m1, m2) = (lanes_below(i0, w), lanes_below(i0 + 1, w), lanes_below(i0 + 2, w));
-        fh = keep(fh, m1);
-        fv = keep(fv, m0);
-        fd = keep(fd, m1);
-        fa = keep(fa, m1);
-        fbh = keep(fbh, m2);
-        fb = keep(fb, m0);
+    let fv = if below1 { clear(spring::<DAMP>(&p0, &nodes(&s.q, i0, n0), gr.st), i0) } else { [zero; 3] };
+    store3(&s.v, i0, n0, fv);
+    if ACC {
+        let vp = load3(&s.vp, i0, n0);
+        for c in 0..3 {
+            f[c] = vaddq_f32(f[c], vsubq_f32(fv[c], vp[c]));
+        }
     }
-    let n0 = w.saturating_sub(i0).min(LANES);
-    let n1 = w.saturating_sub(i0 + 1).min(LANES);
-    store3::<FULL>(r.v[cur], i0, n0, fv);
-    store3::<FULL>(r.d[cur], i0 + 1, n1, fd);
-    store3::<FULL>(r.a[cur], i0, n0, fa);
+    let fd = if below1 { clear(spring::<DAMP>(&p0, &nodes(&s.q, i0 + 1, n1), gr.sh), i0 + 1) } else { [zero; 3] };
+    store3(&s.d, i0 + 1, n1, fd);
+    if ACC {
+        let dp = load3(&s.dp, i0, n0);
+        for c in 0..3 {
+            f[c] = vaddq_f32(f[c], vsubq_f32(fd[c], dp[c]));
+        }
+    }
+    let fa = if below1 {
+        let (p1, q0) = (nodes(&s.p, i0 + 1, n1), nodes(&s.q, i0, n0));
+        clear(spring::<DAMP>(&p1, &q0, gr.sh), i0 + 1)
+    } else {
+        [zero; 3]
+    };
+    store3(&s.a, i0, n0, fa);
+    if ACC {
+        let ap = load3(&s.ap, i0, n0);
+        for c in 0..3 {
+            f[c] = vaddq_f32(f[c], vsubq_f32(vextq_f32::<3>(left.a[c], fa[c]), ap[c]));
+        }
+        left.a = fa;
+    }
     if BEND {
-        store3::<FULL>(r.bv[bcur], i0, n0, fb);
+        let fb = if below2 { clear(spring::<DAMP>(&p0, &nodes(&s.r, i0, n0), gr.bd), i0) } else { [zero; 3] };
+        store3(&s.bv, i0, n0, fb);
+        if ACC {
+            let bp = load3(&s.bp, i0, n0);
+            for c in 0..3 {
+                f[c] = vaddq_f32(f[c], vsubq_f32(fb[c], bp[c]));
+            }
+        }
     }
-    if let Some((acc, off)) = acc {
-        let vp = load3::<FULL>(r.v[prev], i0);
-        let dp = load3::<FULL>(r.d[prev], i0);
-        let ap = load3::<FULL>(r.a[prev], i0);
-        let bp = if BEND { load3::<FULL>(r.bv[bprev], i0) } else { [zero; 3] };
-        let im = ld::<FULL>(&gr.inv_m[j * w..(j + 1) * w], i0);
+    if ACC {
+        // SAFETY: as above.
+        let im = unsafe { ld::<FULL>(s.inv_m.wrapping_add(i0), n0) };
         let free = vcgtq_f32(im, zero);
         let mut out = [zero; 3];
         for c in 0..3 {
-            // Node i's springs from the left are lane i-1 (i-2) of this chunk and the last one(s).
-            let hl = vextq_f32::<3>(left.h[c], fh[c]);
-            let bhl = vextq_f32::<2>(left.bh[c], fbh[c]);
-            let al = vextq_f32::<3>(left.a[c], fa[c]);
-            // The portable kernel's sum, term for term and in its order.
-            let mut f = vsubq_f32(fh[c], hl);
-            if BEND {
-                f = vaddq_f32(f, vsubq_f32(fbh[c], bhl));
-            }
-            f = vaddq_f32(f, vsubq_f32(fv[c], vp[c]));
-            f = vaddq_f32(f, vsubq_f32(fd[c], dp[c]));
-            f = vaddq_f32(f, vsubq_f32(al, ap[c]));
-            if BEND {
-                f = vaddq_f32(f, vsubq_f32(fb[c], bp[c]));
-            }
-            let a = if GRAV { vaddq_f32(vmulq_f32(im, f), vdupq_n_f32(gr.g[c])) } else { vmulq_f32(im, f) };
+            let a = if GRAV { vaddq_f32(vmulq_f32(im, f[c]), vdupq_n_f32(gr.g[c])) } else { vmulq_f32(im, f[c]) };
             out[c] = vbslq_f32(free, a, zero);
         }
-        store3::<FULL>(acc, off + i0, n0, out);
+        store3(&s.acc, i0, n0, out);
     }
-    *left = Left { h: fh, bh: fbh, a: fa };
 }
 
 /// Evaluates every spring of row `j`, stores its down springs for the rows
-/// below, and when `acc` is given writes row `j`'s accelerations into it.
+/// below, and with `ACC` writes row `j`'s accelerations into `acc` from `off`.
 #[target_feature(enable = "neon")]
-fn row<const DAMP: bool, const BEND: bool, const GRAV: bool>(
+fn row<const DAMP: bool, const BEND: bool, const GRAV: bool, const ACC: bool>(
     gr: &Grid,
     j: usize,
     r: &mut Rolling,
-    mut acc: Option<(&mut Vec3s<f32>, usize)>,
+    acc: Option<(&mut Vec3s<f32>, usize)>,
 ) {
-    let rows = Rows { j, p: gr.row(j), q: gr.row(j + 1), r: gr.row(j + 2) };
+    let s = Streams::new(gr, j, r, if ACC { acc } else { None });
     let zero = vdupq_n_f32(0.0);
     let mut left = Left { h: [zero; 3], bh: [zero; 3], a: [zero; 3] };
     let mut i0 = 0;
     // Chunks whose loads (up to column i0 + 2 + 3) stay inside the row need no clearing.
     while i0 + LANES + 2 <= gr.w {
-        let acc = acc.as_mut().map(|(a, off)| (&mut **a, *off));
-        chunk::<DAMP, BEND, GRAV, true>(gr, &rows, i0, r, acc, &mut left);
+        // SAFETY: `s` is row j's and i0 + 6 <= w.
+        unsafe { chunk::<DAMP, BEND, GRAV, ACC, true>(gr, &s, j, i0, &mut left) };
         i0 += LANES;
     }
     while i0 < gr.w {
-        let acc = acc.as_mut().map(|(a, off)| (&mut **a, *off));
-        chunk::<DAMP, BEND, GRAV, false>(gr, &rows, i0, r, acc, &mut left);
+        // SAFETY: `s` is row j's and i0 < w.
+        unsafe { chunk::<DAMP, BEND, GRAV, ACC, false>(gr, &s, j, i0, &mut left) };
         i0 += LANES;
     }
 }
@@ -354,7 +404,7 @@ fn band_neon<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
     let r0 = rows.start;
     // The two rows above the band, through the same function so the springs match bit for bit.
     for j in r0.saturating_sub(2)..r0 {
-        row::<DAMP, BEND, GRAV>(&gr, j, &mut r, None);
+        row::<DAMP, BEND, GRAV, false>(&gr, j, &mut r, None);
     }
     if r0 == 0 {
         for b in [&mut *r.v[1], &mut *r.d[1], &mut *r.a[1]] {
@@ -367,7 +417,7 @@ fn band_neon<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
     }
     let mut block_start = r0;
     for j in rows.clone() {
-        row::<DAMP, BEND, GRAV>(&gr, j, &mut r, Some((&mut *acc, (j - block_start) * w)));
+        row::<DAMP, BEND, GRAV, true>(&gr, j, &mut r, Some((&mut *acc, (j - block_start) * w)));
         if b.block_done(block_start, j) {
             // The update takes T slices: T is f32 here, so view them back.
             b.hand_off(block_start, j, [&acc.x, &acc.y, &acc.z].map(|c| back::<T>(c)), t);
