@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The core's tests that matter on the phones' instruction set, for aarch64-unknown-linux-gnu
-# under qemu-user: the reference sums, serial ≡ threads, the SIMD variants against the bits the
-# x86-64 portable build records, and the property tests at a small count.
+# under qemu-user: the reference sums, serial ≡ threads, the SIMD variants (and the hand-written
+# NEON stencil, bit for bit against the portable one) against the bits the x86-64 portable build
+# records, and the property tests at a small count.
 #
 # Installs what it needs once (Debian: qemu-user, gcc-aarch64-linux-gnu, libc6-dev-arm64-cross;
 # rustup: the aarch64 target). Emulation runs about 20x slower than this machine, so the long

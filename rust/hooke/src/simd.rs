@@ -5,9 +5,11 @@
 //! variant may contract `a*b+c` into an FMA (Rust never does unasked), so all
 //! variants give identical bits.
 //!
-//! Two kernels also have a hand-written pass chosen by level: the cloth stencil
-//! on x86-64 with AVX-512 (FMA, equal to round-off) and on aarch64 with NEON
-//! (the portable operations in their order, equal bit for bit).
+//! The cloth stencil also has hand-written passes chosen by level: on x86-64
+//! with AVX-512 (FMA, equal to round-off), and on aarch64 with NEON (the
+//! portable operations in their order, equal bit for bit), which runs only when
+//! forced: the compiled baseline is already vectorised with NEON and the pass
+//! has not been shown faster on a phone.
 
 use std::sync::atomic::{AtomicU8, Ordering};
 
@@ -21,11 +23,23 @@ pub enum SimdLevel {
     /// AVX-512 F/VL/DQ/BW (x86-64).
     Avx512 = 3,
     /// NEON (aarch64): the baseline's compiled kernels plus the hand-written NEON stencil.
-    /// Ranked above the x86-64 levels only to keep one order; a CPU runs its own architecture's.
+    /// Never detected, only forced (see the module note). Ranked above the x86-64 levels
+    /// only to keep one order; a CPU runs its own architecture's.
     Neon = 4,
 }
 
 static FORCED: AtomicU8 = AtomicU8::new(0);
+
+fn has_neon() -> bool {
+    #[cfg(target_arch = "aarch64")]
+    {
+        std::arch::is_aarch64_feature_detected!("neon")
+    }
+    #[cfg(not(target_arch = "aarch64"))]
+    {
+        false
+    }
+}
 
 impl SimdLevel {
     /// The best level this CPU runs.
@@ -43,10 +57,6 @@ impl SimdLevel {
                 return SimdLevel::Avx2;
             }
         }
-        #[cfg(target_arch = "aarch64")]
-        if std::arch::is_aarch64_feature_detected!("neon") {
-            return SimdLevel::Neon;
-        }
         SimdLevel::Baseline
     }
 
@@ -55,13 +65,13 @@ impl SimdLevel {
         match self {
             SimdLevel::Baseline => true,
             // The x86-64 levels include the ones below them.
-            SimdLevel::Avx2 | SimdLevel::Avx512 => self <= detected && detected != SimdLevel::Neon,
-            SimdLevel::Neon => detected == SimdLevel::Neon,
+            SimdLevel::Avx2 | SimdLevel::Avx512 => self <= detected,
+            SimdLevel::Neon => has_neon(),
         }
     }
 
     /// The level kernels use now: the detected one, or with [`SimdLevel::force`] the best
-    /// this CPU runs that is not above the forced one.
+    /// this CPU runs that is not above the forced one (on aarch64, forcing `Neon` selects it).
     pub fn current() -> SimdLevel {
         let detected = Self::detected();
         let cap = match FORCED.load(Ordering::Relaxed) {

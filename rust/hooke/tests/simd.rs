@@ -1,9 +1,9 @@
 //! SIMD variants of the kernels. Alone in this binary: the level is process-wide, so the
 //! tests take turns on `LEVEL`.
 //!
-//! On aarch64 (the phones) the NEON baseline is the only compiled variant, and the NEON
-//! level adds the hand-written NEON stencil; `make test` runs this file there under qemu,
-//! where the recorded digest below checks both against x86-64.
+//! On aarch64 (the phones) the NEON baseline is the only compiled variant, and the forced
+//! NEON level adds the hand-written NEON stencil; `make test` runs this file there under
+//! qemu, where the recorded digest below checks both against x86-64.
 
 use std::sync::Mutex;
 
