@@ -67,6 +67,9 @@ fn simd_levels_agree() {
     }
 }
 
+/// A scene change, by name.
+type Variant = (&'static str, fn(&mut ClothSpec));
+
 /// The hand-written stencil of this CPU (NEON, or AVX-512) against the portable one on
 /// cloths whose widths end every way a 4- or 16-column chunk can (and rows shorter than
 /// one chunk), with each force term left out in turn, serial and in bands of 3 threads
@@ -79,7 +82,7 @@ fn the_hand_written_stencil_matches_the_portable_one_on_every_shape() {
         eprintln!("no hand-written stencil on this CPU ({:?}): nothing to compare", SimdLevel::detected());
         return;
     };
-    let variants: [(&str, fn(&mut ClothSpec)); 5] = [
+    let variants: [Variant; 5] = [
         ("all terms", |_| {}),
         ("no damping", |s| s.damping = 0.0),
         ("no bending", |s| s.bending_k = 0.0),
