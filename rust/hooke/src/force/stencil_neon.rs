@@ -1,7 +1,7 @@
 //! The cloth stencil as one hand-written NEON pass per row (f32, aarch64).
 //!
-//! Per chunk of 4 columns it loads each node's row once per family it needs,
-//! evaluates all six spring families, takes the left neighbours' springs by
+//! Per chunk of 4 columns it loads the nodes each family needs straight from
+//! the state, evaluates all six spring families, takes the left neighbours' springs by
 //! shifting registers (`ext`) instead of writing and rereading the across-row
 //! buffers, and writes accelerations. It does the portable kernel's operations
 //! in the portable kernel's order, without FMA, so its results are the same
