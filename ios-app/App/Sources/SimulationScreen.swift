@@ -24,7 +24,11 @@ struct SimulationScreen: View {
                 if let notice = state.notice {
                     Banner(text: notice, systemImage: "info.circle").accessibilityIdentifier("banner.notice")
                 }
-                Controls(state: state)
+                if !model.isReady {
+                    ProgressView("Building the scene…").accessibilityIdentifier("progress.building")
+                }
+                // Until the first scene exists there is nothing to pick or start.
+                Controls(state: state).disabled(!model.isReady)
             }
             .padding()
         }
@@ -232,7 +236,7 @@ struct TimingOverlay: View {
             row("total", statistics.totalMs, unit: "ms/step")
                 .accessibilityIdentifier("overlay.total")
             HStack {
-                Text("steps/s \(Format.rate(statistics.stepsPerSecond?.mean))")
+                Text("steps/s \(Format.rate(statistics.snapshot?.stepsPerSecond))")
                     .accessibilityIdentifier("overlay.stepsPerSecond")
                 Text("FPS \(Format.fps(statistics.fps))")
                     .accessibilityIdentifier("overlay.fps")
