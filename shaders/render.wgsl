@@ -1,11 +1,11 @@
-// The mesh and floor passes of the renderer (rust/hooke-gpu/src/render.rs):
+// The mesh and floor passes of the renderer (rust/hooke-gpu/src/render/mod.rs):
 // one directional key light with a sky/ground fill, Blinn-Phong highlights,
 // two-sided shading (a back face is lit with its normal flipped, so a cloth
 // reads correctly from both sides), and a checkered floor that fades into
 // the background. Colours are computed in linear RGB; `light.w` says
 // whether the target is not sRGB and needs the encoding done here.
 
-// Layout shared with `FrameUniform` in rust/hooke-gpu/src/render.rs.
+// Layout shared with `FrameUniform` in rust/hooke-gpu/src/render/mod.rs.
 struct Frame {
     view_proj: mat4x4<f32>,
     eye: vec4<f32>,          // camera position, m (w unused)
@@ -24,17 +24,12 @@ struct MeshOut {
     @location(1) normal: vec3<f32>,
 }
 
-// Positions come straight from a simulation's structure-of-arrays buffer:
-// three vertex buffers (x, y, z arrays), one f32 each.
+// Render vertices as the normals pass (normals.wgsl) wrote them: a node's
+// position and the normal of one smooth fan around it.
 @vertex
-fn vs_mesh(
-    @location(0) x: f32,
-    @location(1) y: f32,
-    @location(2) z: f32,
-    @location(3) normal: vec3<f32>,
-) -> MeshOut {
+fn vs_mesh(@location(0) position: vec3<f32>, @location(1) normal: vec3<f32>) -> MeshOut {
     var out: MeshOut;
-    out.world = vec3<f32>(x, y, z);
+    out.world = position;
     out.clip = frame.view_proj * vec4<f32>(out.world, 1.0);
     out.normal = normal;
     return out;

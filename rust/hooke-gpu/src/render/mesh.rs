@@ -1,11 +1,13 @@
-//! The surface mesh the renderer draws and its normals: triangle indices,
-//! the vertex-to-triangle incidence the normals pass gathers over, and where
-//! a frame's positions are bound from.
+//! The surface mesh the renderer draws and its normals: render vertices
+//! (nodes split along creases, [`crease`](super::crease)), triangle indices
+//! in them, the vertex-to-triangle incidence the normals pass gathers over,
+//! and where a frame's positions are read from.
 
 use bytemuck::{Pod, Zeroable};
 use hooke::{Scene, Vec3s};
 
 use super::camera::{Bounds, pick_node};
+use super::crease;
 use super::{Positions, Renderer, uniform_entry};
 use crate::context::Gpu;
 use crate::error::{GpuError, Result};
@@ -51,8 +53,11 @@ pub(super) struct Mesh {
     pub(super) key: MeshKey,
     pub(super) index: wgpu::Buffer,
     pub(super) index_count: u32,
+    /// Render vertices: at least one per node, more on creases.
+    vertex_count: usize,
     adjacency: wgpu::Buffer,
-    pub(super) normals: wgpu::Buffer,
+    /// Position and normal of each render vertex, written by the normals pass, drawn by the mesh pass.
+    pub(super) vertices: wgpu::Buffer,
     /// Created on the first host-positions frame.
     host_positions: Option<wgpu::Buffer>,
     /// The normals pass's bind group and the position buffer, base and stride it was made for.
@@ -96,7 +101,7 @@ impl Mesh {
                     self.host_positions = Some(gpu.buffer(
                         "host positions",
                         3 * stride,
-                        wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                        wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
                     )?);
                 }
                 let Some(b) = self.host_positions.as_ref() else { return Ok(None) };
@@ -109,8 +114,8 @@ impl Mesh {
     }
 }
 
-/// The normals pass (`shaders/normals.wgsl`): one thread per vertex gathering
-/// over its incident triangles.
+/// The normals pass (`shaders/normals.wgsl`): one thread per render vertex
+/// gathering over its incident triangles, writing its position and normal.
 pub(super) struct NormalsPass {
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::ComputePipeline,
@@ -168,7 +173,7 @@ impl NormalsPass {
     /// Binds the pass to `mesh` and the position buffer (a new bind group
     /// only when the buffer, base or stride changed) and writes its parameters.
     pub(super) fn prepare(&self, gpu: &Gpu, mesh: &mut Mesh, buffer: &wgpu::Buffer, offsets: [u64; 3]) {
-        let n = mesh.key.nodes;
+        let n = mesh.vertex_count;
         let base = (offsets[0] / 4) as u32;
         let stride = ((offsets[1] - offsets[0]) / 4) as u32;
         if !mesh.bind.as_ref().is_some_and(|(_, b, ba, st)| b == buffer && *ba == base && *st == stride) {
@@ -179,7 +184,7 @@ impl NormalsPass {
                     wgpu::BindGroupEntry { binding: 0, resource: self.params.as_entire_binding() },
                     wgpu::BindGroupEntry { binding: 1, resource: mesh.adjacency.as_entire_binding() },
                     wgpu::BindGroupEntry { binding: 2, resource: buffer.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 3, resource: mesh.normals.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 3, resource: mesh.vertices.as_entire_binding() },
                 ],
             });
             mesh.bind = Some((group, buffer.clone(), base, stride));
@@ -187,9 +192,9 @@ impl NormalsPass {
         gpu.write(&self.params, 0, bytemuck::bytes_of(&NormalParams { n: n as u32, stride, base, _pad: 0 }));
     }
 
-    /// Records the pass over every vertex of `mesh`.
+    /// Records the pass over every render vertex of `mesh`.
     pub(super) fn dispatch(&self, gpu: &Gpu, enc: &mut wgpu::CommandEncoder, mesh: &Mesh) {
-        let n = mesh.key.nodes;
+        let n = mesh.vertex_count;
         let mut pass =
             enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("normals"), timestamp_writes: None });
         pass.set_pipeline(&self.pipeline);
@@ -215,30 +220,37 @@ impl Renderer {
         if tris.iter().flatten().any(|&i| i as usize >= n) {
             return Err(GpuError::Validation("a triangle names a node past the node count".into()));
         }
-        // CSR incidence: for vertex i, each triangle around it as its two other corners in winding order.
-        let mut count = vec![0u32; n + 1];
-        for t in tris {
+        let rest = &scene.initial.pos;
+        let split = crease::split(n, tris, |i| rest.get(i));
+        let m = split.node.len();
+        // CSR incidence: for render vertex i, each triangle of its fan as its two other corners
+        // (nodes, whose positions the pass reads) in winding order, after the node each vertex draws.
+        let mut count = vec![0u32; m + 1];
+        for t in &split.triangles {
             for &v in t {
                 count[v as usize + 1] += 1;
             }
         }
-        for i in 0..n {
+        for i in 0..m {
             count[i + 1] += count[i];
         }
         let mut adjacency = count.clone();
-        adjacency.resize(n + 1 + 6 * tris.len(), 0);
+        adjacency.extend_from_slice(&split.node);
+        let corners = adjacency.len();
+        adjacency.resize(corners + 6 * tris.len(), 0);
         let mut next = count;
-        for t in tris {
+        for (t, r) in tris.iter().zip(&split.triangles) {
             for c in 0..3 {
-                let (a, b, d) = (t[c], t[(c + 1) % 3], t[(c + 2) % 3]);
-                let k = next[a as usize] as usize;
-                next[a as usize] += 1;
-                adjacency[n + 1 + 2 * k] = b;
-                adjacency[n + 2 + 2 * k] = d;
+                let (b, d) = (t[(c + 1) % 3], t[(c + 2) % 3]);
+                let k = next[r[c] as usize] as usize;
+                next[r[c] as usize] += 1;
+                adjacency[corners + 2 * k] = b;
+                adjacency[corners + 2 * k + 1] = d;
             }
         }
-        let indices: Vec<u32> = tris.iter().flatten().copied().collect();
-        let mut surface_nodes = indices.clone();
+        let indices: Vec<u32> = split.triangles.iter().flatten().copied().collect();
+        // Picking answers nodes, not render vertices.
+        let mut surface_nodes: Vec<u32> = tris.iter().flatten().copied().collect();
         surface_nodes.sort_unstable();
         surface_nodes.dedup();
         let gpu = &self.gpu;
@@ -249,14 +261,15 @@ impl Renderer {
         )?;
         gpu.write(&index, 0, bytemuck::cast_slice(&indices));
         let adjacency = gpu.storage_init("mesh adjacency", bytemuck::cast_slice(&adjacency))?;
-        let normals =
-            gpu.buffer("mesh normals", 12 * n as u64, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::VERTEX)?;
+        let vertices =
+            gpu.buffer("mesh vertices", 24 * m as u64, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::VERTEX)?;
         self.mesh = Some(Mesh {
             key,
             index,
             index_count: indices.len() as u32,
+            vertex_count: m,
             adjacency,
-            normals,
+            vertices,
             host_positions: None,
             bind: None,
             surface_nodes,

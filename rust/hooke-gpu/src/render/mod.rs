@@ -2,24 +2,29 @@
 //! camera, drawn into an offscreen texture (read back as RGBA or PNG) or a
 //! window surface.
 //!
-//! Positions come from where the simulation keeps them, never converted:
+//! Positions are read where the simulation keeps them, never converted:
 //! a [`GpuSimulation`](crate::GpuSimulation)'s own structure-of-arrays buffer
-//! ([`Positions::Device`]: bound as three vertex buffers, no copy) or a CPU
+//! ([`Positions::Device`]: read in place, no copy to the host) or a CPU
 //! state ([`Positions::Host`]: one `queue.write_buffer` per component per
 //! frame into a buffer of the same layout).
 //!
 //! Normals are computed per frame on the GPU from that same position buffer
-//! (`shaders/normals.wgsl`, one thread per vertex gathering over its incident
-//! triangles). On the GPU because the device-resident simulation's positions
-//! never come to the CPU, and a CPU simulation then uploads 12 bytes a node
-//! instead of 24 and spends no CPU time on normals; one dispatch over the
-//! vertices costs far less than the simulation's own force pass.
+//! (`shaders/normals.wgsl`, one thread per render vertex gathering over its
+//! incident triangles, writing the position and normal the mesh pass draws).
+//! On the GPU because the device-resident simulation's positions never come
+//! to the CPU, and a CPU simulation then uploads 12 bytes a node instead of
+//! 24 and spends no CPU time on normals; one dispatch over the vertices costs
+//! far less than the simulation's own force pass. A node on a sharp crease
+//! at rest (a box's edges and corners) has one render vertex per smooth fan
+//! of triangles around it ([`crease`]), so each face keeps its own normal up
+//! to the edge; a smooth mesh has one per node.
 //!
 //! Cloth is two-sided (a back face is shaded with its normal flipped); tet
 //! bodies are drawn by their surface triangles ([`hooke::Scene::triangles`]).
 //! The floor is drawn when the model has one.
 
 mod camera;
+mod crease;
 mod encode;
 mod mesh;
 mod target;
@@ -228,18 +233,13 @@ impl Renderer {
             bias: wgpu::DepthBiasState::default(),
         });
         let target = [Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL })];
-        let scalar = |location| wgpu::VertexAttribute {
-            format: wgpu::VertexFormat::Float32,
-            offset: 0,
-            shader_location: location,
-        };
-        let attrs = [[scalar(0)], [scalar(1)], [scalar(2)]];
-        let normal = [wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x3, offset: 0, shader_location: 3 }];
-        let layout = |stride, attributes| {
-            Some(wgpu::VertexBufferLayout { array_stride: stride, step_mode: wgpu::VertexStepMode::Vertex, attributes })
-        };
-        let buffers =
-            [layout(4, &attrs[0][..]), layout(4, &attrs[1][..]), layout(4, &attrs[2][..]), layout(12, &normal[..])];
+        // What the normals pass writes per render vertex: position, then normal.
+        let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+        let buffers = [Some(wgpu::VertexBufferLayout {
+            array_stride: 24,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &attributes,
+        })];
         let pipeline = |label, vs, fs, buffers: &[Option<wgpu::VertexBufferLayout<'_>>]| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
@@ -295,7 +295,6 @@ impl Renderer {
         self.prepare_depth(width, height)?;
         let gpu = self.gpu.clone();
         let Some(mesh) = self.mesh.as_mut() else { return Ok(()) };
-        let n = mesh.key.nodes;
         let Some((buffer, offsets)) = mesh.positions(&gpu, positions)? else { return Ok(()) };
         self.normals.prepare(&gpu, mesh, &buffer, offsets);
 
@@ -352,11 +351,7 @@ impl Renderer {
         }
         if mesh.index_count > 0 {
             pass.set_pipeline(&p.mesh);
-            let bytes = 4 * n as u64;
-            for (slot, &offset) in offsets.iter().enumerate() {
-                pass.set_vertex_buffer(slot as u32, buffer.slice(offset..offset + bytes));
-            }
-            pass.set_vertex_buffer(3, mesh.normals.slice(..));
+            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
             pass.set_index_buffer(mesh.index.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..mesh.index_count, 0, 0..1);
         }
