@@ -217,3 +217,43 @@ fn a_gpu_simulation_draws_from_its_own_buffer_like_the_same_state_from_host_memo
     let mesh = (0..H).flat_map(|y| (0..W).map(move |x| (x, y))).filter(|&(x, y)| is_mesh(img.px(x, y))).count();
     assert!(mesh > (W * H / 50) as usize, "mesh pixels: {mesh}");
 }
+
+#[test]
+fn a_box_face_is_evenly_shaded_up_to_its_edges() {
+    let Some(gpu) = common::gpu() else { return };
+    let scene = TetSpec::shape(Shape::Box, Resolution::Small).build::<f32>().unwrap();
+    let pos = &scene.initial.pos;
+    let (lo, hi) = (0..pos.len()).fold(([f64::MAX; 3], [f64::MIN; 3]), |(lo, hi), i| {
+        let p = pos.get(i);
+        (std::array::from_fn(|c| lo[c].min(p[c])), std::array::from_fn(|c| hi[c].max(p[c])))
+    });
+    let mut renderer = Renderer::new(&gpu).unwrap();
+    renderer.reset_camera(&scene);
+    // Looking down at a corner: the top and the two side faces towards the camera show.
+    (renderer.camera.yaw, renderer.camera.pitch) = (45f64.to_radians(), 35f64.to_radians());
+    let img = render(&mut renderer, &scene, pos);
+    img.save("box-corner");
+    let faces = [
+        ("top", [[lo[0], hi[1], lo[2]], [hi[0], hi[1], lo[2]], [hi[0], hi[1], hi[2]], [lo[0], hi[1], hi[2]]]),
+        ("+x", [[hi[0], lo[1], lo[2]], [hi[0], hi[1], lo[2]], [hi[0], hi[1], hi[2]], [hi[0], lo[1], hi[2]]]),
+        ("+z", [[lo[0], lo[1], hi[2]], [hi[0], lo[1], hi[2]], [hi[0], hi[1], hi[2]], [lo[0], hi[1], hi[2]]]),
+    ];
+    let mut means = Vec::new();
+    for (name, corners) in faces {
+        let quad: Vec<[f64; 2]> = corners.iter().map(|&c| renderer.camera.project(c, W, H).unwrap()).collect();
+        // All of the face but a sliver along its outline, so the pixels next to each edge count.
+        let inner = scaled(&quad, 0.96);
+        let reds: Vec<u8> = (0..H)
+            .flat_map(|y| (0..W).map(move |x| (x, y)))
+            .filter(|&(x, y)| inside(&inner, [x as f64 + 0.5, y as f64 + 0.5]))
+            .map(|(x, y)| img.px(x, y)[0])
+            .collect();
+        assert!(reds.len() > 500, "{name}: {} px", reds.len());
+        let (min, max) = (reds.iter().min().unwrap(), reds.iter().max().unwrap());
+        // A flat face has one normal: only the highlight, changing with the view direction, varies.
+        assert!(max - min <= 4, "{name}: red from {min} to {max}");
+        means.push(reds.iter().map(|&r| r as f64).sum::<f64>() / reds.len() as f64);
+    }
+    // And the faces differ from each other: the edges between them are sharp.
+    assert!((means[0] - means[1]).abs() > 10.0 && (means[0] - means[2]).abs() > 10.0, "{means:?}");
+}
