@@ -136,25 +136,9 @@ pub fn benchmark_simulation(
         if !sizes.contains(&size) {
             return Err(HookeError::invalid(format!("size {size}: the paper's are {}", sizes.join(", "))));
         }
-        let mut config = SceneConfig {
-            model,
-            resolution: size,
-            integrator,
-            backend: Backend::Serial,
-            threads,
-            stiffness: None,
-            damping: None,
-            density: None,
-            drag: None,
-            gravity: None,
-            dt: None,
-            frame_time: None,
-            scheme: None,
-            global_solve: None,
-            iterations: None,
-            anderson: None,
-            report_energy: false,
-        };
+        let mut config = SceneConfig::new(model, &size, integrator, Backend::Serial);
+        config.threads = threads;
+        config.report_energy = false;
         let dt = Simulation::new(config.clone())?.dt();
         config.dt = Some(dt);
         config.frame_time = Some(dt);
