@@ -238,7 +238,7 @@ fn bench_reports_the_work_it_skips() {
     assert_eq!(moving["nodes_integrated"].as_u64(), Some(nodes));
     assert_eq!(moving["collision_tests"].as_u64(), Some(nodes));
     assert_eq!(moving["springs_evaluated"], moving["springs"]);
-    let args = ["bench", "--scene", "drop", "--size", "3858", "--steps", "20", "--settle", "4", "--json"];
+    let args = ["bench", "--scene", "drop", "--size", "3858", "--steps", "20", "--settle", "6", "--json"];
     let rest = &json_lines(&hooke(&args))[0];
     assert_eq!(rest["sleeping_bodies"], 2, "{rest}");
     for k in ["springs_evaluated", "nodes_integrated", "collision_tests"] {
