@@ -41,7 +41,7 @@ fn a_long_cloth_run_keeps_memory_flat() {
 
 #[test]
 fn a_long_drop_run_sleeping_keeps_memory_flat() {
-    let steps = (long_run_steps() / 10).max(30_000);
+    let steps = (long_run_steps() / 10).max(45_000);
     let rec = long_run(&["--scene", "drop", "--size", "3858"], steps);
     assert_eq!(rec["sleeping_bodies"], rec["bodies"], "{rec}");
     assert_eq!(rec["springs_evaluated"], 0, "{rec}");
