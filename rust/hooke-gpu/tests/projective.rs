@@ -263,17 +263,28 @@ fn an_undamped_cloth_agrees() {
 /// CPU is to itself with one node moved by 1e-7 m (or within the bound).
 fn long_runs(name: &str, scene: &Scene<f32>, iterations: u32, schemes: &[Scheme]) {
     let Some(gpu) = common::gpu() else { return };
-    let mut moved = scene.clone();
-    moved.initial.pos.y[scene.initial.node_count() / 2 + 7] += 1e-7;
+    // The CPU's sensitivity, from a 1e-7 m nudge of each of a few nodes: one
+    // node alone can sit where a damped run barely feels it.
+    let n = scene.initial.node_count();
+    let nudged: Vec<Scene<f32>> = [n / 2 + 7, n / 3, 2 * n / 3, n - 1]
+        .iter()
+        .map(|&i| {
+            let mut moved = scene.clone();
+            moved.initial.pos.y[i] += 1e-7;
+            moved
+        })
+        .collect();
     let mut beyond = Vec::new();
     for dt in [FRAME, 1.0 / 30.0] {
         for &scheme in schemes {
             let kind = chebyshev(scheme, iterations);
             let legs = [(dt, 60)];
             let diff = compare(&gpu, name, scene, kind, &legs, None);
-            let spread = common::max_diff(&serial(&moved, kind, &legs).pos, &serial(scene, kind, &legs).pos);
+            let base = serial(scene, kind, &legs).pos;
+            let spread =
+                nudged.iter().map(|m| common::max_diff(&serial(m, kind, &legs).pos, &base)).fold(0.0, f64::max);
             eprintln!(
-                "    {name} {} dt 1/{:.0}: gpu vs cpu {diff:.2e} m, cpu vs cpu with a node moved 1e-7 m {spread:.2e} m",
+                "    {name} {} dt 1/{:.0}: gpu vs cpu {diff:.2e} m, cpu vs cpu with one of four nodes moved 1e-7 m {spread:.2e} m",
                 describe(kind),
                 1.0 / dt
             );
