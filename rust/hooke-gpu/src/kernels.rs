@@ -328,16 +328,7 @@ fn compile(device: &wgpu::Device, pass: Pass, terms: Terms) -> Kernel {
         label: Some(label),
         source: wgpu::ShaderSource::Wgsl(source.into()),
     });
-    let storage = |binding: u32, read_only: bool| wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    };
+    let storage = storage_entry;
     let mut entries = vec![wgpu::BindGroupLayoutEntry {
         binding: 0,
         visibility: wgpu::ShaderStages::COMPUTE,
@@ -377,6 +368,20 @@ pub(crate) fn tile(threads: u32, max_per_dim: u32) -> (u32, u32) {
     let groups = threads.div_ceil(WORKGROUP);
     let max = max_per_dim.max(1);
     if groups <= max { (groups, 1) } else { (max, groups.div_ceil(max)) }
+}
+
+/// A compute pass's storage-buffer binding.
+pub(crate) fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
 }
 
 #[cfg(test)]

@@ -125,16 +125,7 @@ pub(super) struct NormalsPass {
 impl NormalsPass {
     /// Compiles the pass; the caller's error scope catches what wgpu rejects.
     pub(super) fn new(device: &wgpu::Device) -> Self {
-        let storage_entry = |binding, read_only| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
+        let storage_entry = crate::kernels::storage_entry;
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("normals"),
             entries: &[
