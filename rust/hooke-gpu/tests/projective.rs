@@ -10,9 +10,10 @@
 //! every restart of the weights is a yes/no decision on two nearly equal
 //! norms, and a few unconverged sweeps a step are not stable on stiff
 //! scenes. So the 1e-4 m bound is tested where the CPU run is well
-//! conditioned (few steps, or plain sweeps whose weights never change), and
-//! the long runs at 1/60 s and 1/30 s are held to the CPU's own spread: its
-//! distance from the same run with one node moved by 1e-7 m.
+//! conditioned (few steps, or plain sweeps whose weights never change), every
+//! single step of a bouncing box is held to it, and the long runs at 1/60 s
+//! and 1/30 s are held to the CPU's own spread: the f32 run's distance from
+//! the same run in f64.
 
 mod common;
 
@@ -24,9 +25,9 @@ use hooke_gpu::{ForceLayout, Gpu, GpuError, GpuSimulation, SimOptions};
 /// Largest node distance from the CPU allowed, m.
 const BOUND: f64 = 1e-4;
 
-/// How far beyond the CPU's own spread a long run may land (the device's
-/// round-off enters at every operation, the spread's at one node once).
-const SPREAD_FACTOR: f64 = 4.0;
+/// How far beyond the CPU's own spread a long run may land: the device and
+/// the CPU each land about the spread away from the f64 run, so twice it.
+const SPREAD_FACTOR: f64 = 2.0;
 
 const FRAME: f64 = 1.0 / 60.0;
 
@@ -259,32 +260,42 @@ fn an_undamped_cloth_agrees() {
     within(&cases);
 }
 
+/// `serial` in f64, positions rounded to f32.
+fn serial_f64(scene: &Scene<f64>, kind: IntegratorKind, legs: &[(f64, u64)]) -> hooke::Vec3s<f32> {
+    let mut sim = Simulation::new(scene.clone(), kind, Box::new(Cpu::serial()), Some(legs[0].0)).expect("sim");
+    sim.set_sleep(None);
+    for &(dt, steps) in legs {
+        sim.set_dt(dt).expect("dt");
+        for _ in 0..steps {
+            sim.step();
+        }
+    }
+    let p = &sim.state().pos;
+    let mut out = hooke::Vec3s::<f32>::zeros(p.len());
+    for i in 0..p.len() {
+        let [x, y, z] = p.get(i);
+        out.set(i, [x as f32 as f64, y as f32 as f64, z as f32 as f64]);
+    }
+    out
+}
+
 /// 60 steps of 1/60 s and of 1/30 s: finite, and as close to the CPU as the
-/// CPU is to itself with one node moved by 1e-7 m (or within the bound).
-fn long_runs(name: &str, scene: &Scene<f32>, iterations: u32, schemes: &[Scheme]) {
+/// CPU in f32 is to the same run in f64 (or within the bound). Round-off
+/// enters both f32 runs at every operation and grows fastest while a body
+/// bounces on the floor, so the f32 run's own distance from f64 is the
+/// scale a correct device lands on; a single nudge at the start is damped
+/// away before the run turns sensitive and would understate it.
+fn long_runs(name: &str, scene: &Scene<f32>, exact: &Scene<f64>, iterations: u32, schemes: &[Scheme]) {
     let Some(gpu) = common::gpu() else { return };
-    // The CPU's sensitivity, from a 1e-7 m nudge of each of a few nodes: one
-    // node alone can sit where a damped run barely feels it.
-    let n = scene.initial.node_count();
-    let nudged: Vec<Scene<f32>> = [n / 2 + 7, n / 3, 2 * n / 3, n - 1]
-        .iter()
-        .map(|&i| {
-            let mut moved = scene.clone();
-            moved.initial.pos.y[i] += 1e-7;
-            moved
-        })
-        .collect();
     let mut beyond = Vec::new();
     for dt in [FRAME, 1.0 / 30.0] {
         for &scheme in schemes {
             let kind = chebyshev(scheme, iterations);
             let legs = [(dt, 60)];
             let diff = compare(&gpu, name, scene, kind, &legs, None);
-            let base = serial(scene, kind, &legs).pos;
-            let spread =
-                nudged.iter().map(|m| common::max_diff(&serial(m, kind, &legs).pos, &base)).fold(0.0, f64::max);
+            let spread = common::max_diff(&serial(scene, kind, &legs).pos, &serial_f64(exact, kind, &legs));
             eprintln!(
-                "    {name} {} dt 1/{:.0}: gpu vs cpu {diff:.2e} m, cpu vs cpu with one of four nodes moved 1e-7 m {spread:.2e} m",
+                "    {name} {} dt 1/{:.0}: gpu vs cpu {diff:.2e} m, cpu f32 vs f64 {spread:.2e} m",
                 describe(kind),
                 1.0 / dt
             );
@@ -298,12 +309,57 @@ fn long_runs(name: &str, scene: &Scene<f32>, iterations: u32, schemes: &[Scheme]
 
 #[test]
 fn long_runs_of_the_50x50_cloth_stay_within_the_cpus_spread() {
-    long_runs("cloth 50x50", &common::cloth(50, 50), 60, &Scheme::ALL);
+    long_runs(
+        "cloth 50x50",
+        &common::cloth(50, 50),
+        &ClothSpec::new(50, 50).build::<f64>().expect("cloth"),
+        60,
+        &Scheme::ALL,
+    );
 }
 
 #[test]
 fn long_runs_of_the_small_box_stay_within_the_cpus_spread() {
-    long_runs("box small", &box_small(), 30, &Scheme::ALL);
+    let exact = hooke::TetSpec::shape(Shape::Box, Resolution::Small).build::<f64>().expect("box");
+    long_runs("box small", &box_small(), &exact, 30, &Scheme::ALL);
+}
+
+/// The device's single step from each state of the CPU's own run, against
+/// the CPU's step from it: round-off at every step of a 60-step bouncing run
+/// (the long runs above diverge because the scene amplifies such round-off,
+/// not because a step differs). BDF2 is left out: `set_state` restarts its
+/// history on the device, not on the CPU.
+#[test]
+fn every_step_of_a_bouncing_box_agrees() {
+    let Some(gpu) = common::gpu() else { return };
+    let scene = box_small();
+    let mut cases = Vec::new();
+    for dt in [FRAME, 1.0 / 30.0] {
+        for scheme in [Scheme::BackwardEuler, Scheme::Midpoint] {
+            let kind = chebyshev(scheme, 30);
+            let mut cpu = Simulation::new(scene.clone(), kind, Box::new(Cpu::serial()), Some(dt)).expect("sim");
+            cpu.set_sleep(None);
+            let options = SimOptions { dt: Some(dt), ..SimOptions::default() };
+            let mut dev = GpuSimulation::new(&gpu, &scene, kind, options).expect("gpu simulation");
+            let (mut worst, mut contacts) = (0.0f64, 0usize);
+            for _ in 0..60 {
+                dev.set_state(cpu.state()).expect("set state");
+                dev.run(1).expect("run");
+                cpu.step();
+                let got = dev.state().expect("readback");
+                worst = worst.max(common::max_diff(&got.pos, &cpu.state().pos));
+                contacts += cpu.state().pos.y.iter().filter(|&&y| y <= 0.0).count();
+            }
+            eprintln!(
+                "box small {} dt 1/{:.0}: worst step {worst:.2e} m, {contacts} node-steps on the floor",
+                describe(kind),
+                1.0 / dt
+            );
+            assert!(contacts > 0, "the box must reach the floor");
+            cases.push((format!("{} dt 1/{:.0}", describe(kind), 1.0 / dt), worst));
+        }
+    }
+    within(&cases);
 }
 
 #[test]
