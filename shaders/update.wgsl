@@ -1,4 +1,4 @@
-// The element-wise part of an integrator step, one thread per node: up to four
+// The element-wise part of an integrator step, one thread per node: up to five
 // lines `out = y`, `out = y + s x` or `out = y + s (x + w z)` run in order (a
 // line sees the lines before it at the same node), then optionally the shared
 // finishing step (`finish_node` from shaders/finish.wgsl, prepended when the pass
@@ -22,14 +22,14 @@ struct Line {
 struct Params {
     n: u32,         // nodes
     stride: u32,    // elements between the components of a field
-    lines: u32,     // lines to run, at most 4
+    lines: u32,     // lines to run, at most 5
     finish: u32,    // 1: run the finishing step on (finish_x, finish_v)
     finish_x: u32,  // positions field of the finishing step
     finish_v: u32,  // velocities field of the finishing step
     has_floor: u32, // 1: the model has a floor
     has_drag: u32,  // 1: drag is not zero
     floor: vec4<f32>, // floor height (m), restitution, friction, drag factor exp(-drag dt)
-    line: array<Line, 4>,
+    line: array<Line, 5>,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;

@@ -107,7 +107,7 @@ pub(crate) struct LineParams {
 }
 
 /// Lines per update pass.
-pub(crate) const MAX_LINES: usize = 4;
+pub(crate) const MAX_LINES: usize = 5;
 
 /// Parameters of the update pass (`Params` in `update.wgsl`).
 #[repr(C)]
@@ -406,7 +406,8 @@ mod tests {
     fn params_match_the_wgsl_layouts() {
         assert_eq!(size_of::<EvalParams>(), 112);
         assert_eq!(size_of::<LineParams>(), 32);
-        assert_eq!(size_of::<UpdateParams>(), 48 + 4 * 32);
+        assert_eq!(size_of::<UpdateParams>(), 48 + MAX_LINES * 32);
+        assert_eq!(MAX_LINES, 5, "update.wgsl declares array<Line, 5>");
         assert_eq!(size_of::<ProjectiveParams>(), 24 * 4 + 8 * 4 + 5 * 16);
     }
 }

@@ -2,7 +2,7 @@
 //!
 //! The device cannot run the integrators' Rust update closures, so each
 //! integrator's step is written here once more as [`Op`]s: an evaluation
-//! `a(x, v) -> out`, and an element-wise [`Op::Update`] of up to four lines
+//! `a(x, v) -> out`, and an element-wise [`Op::Update`] of up to five lines
 //! that ends, on the last update of a step, in the shared finishing step.
 //! Projective dynamics with the `chebyshev` solve has ops of its own
 //! ([`Op::Predict`], [`Op::Iterate`], [`Op::Weigh`], [`Op::Conclude`]).
@@ -34,9 +34,9 @@ pub enum Field {
     V1,
     X2,
     V2,
-    /// RK4's running sums `Σ wᵢ vᵢ` and `Σ wᵢ aᵢ`.
+    /// RK4's new position and velocity, summed as the stages go.
+    SumX,
     SumV,
-    SumA,
     /// Projective dynamics: `x̂` and the inertial target `y` of the step.
     XHat,
     Target,
@@ -178,31 +178,47 @@ pub fn step(kind: IntegratorKind, dt: f32, carried: bool, radius: f64) -> Result
             eval(X1, V1, A),
             update(vec![axpy(X, X, dt, V1), axpy(V, V, dt, A)], true),
         ],
-        // rk4.rs: stages ping-pong between (X1, V1) and (X2, V2); the sums
-        // start at k1 and add 2 k2, 2 k3; the new state adds k4 with dt/6.
+        // rk4.rs: stages ping-pong between (X1, V1) and (X2, V2); the new
+        // state is summed in (SumX, SumV) as the stages go, in the core's
+        // order: x₀ + dt v₀ + dt²/6 (a₁ + a₂ + a₃), v₀ + dt/6 (a₁ + 2a₂ + 2a₃ + a₄).
         IntegratorKind::Rk4 => {
-            let two = 2.0;
             let sixth = dt / 6.0;
+            let third = dt / 3.0;
+            let dt2_6 = dt * sixth;
             vec![
                 eval(X, V, A),
-                update(vec![axpy(X1, X, half, V), axpy(V1, V, half, A), copy(SumV, V), copy(SumA, A)], false),
+                update(
+                    vec![
+                        axpy(X1, X, half, V),
+                        axpy(V1, V, half, A),
+                        axpy(SumX, X, dt, V),
+                        axpy(SumX, SumX, dt2_6, A),
+                        axpy(SumV, V, sixth, A),
+                    ],
+                    false,
+                ),
                 eval(X1, V1, A),
                 update(
                     vec![
                         axpy(X2, X, half, V1),
                         axpy(V2, V, half, A),
-                        axpy(SumV, SumV, two, V1),
-                        axpy(SumA, SumA, two, A),
+                        axpy(SumX, SumX, dt2_6, A),
+                        axpy(SumV, SumV, third, A),
                     ],
                     false,
                 ),
                 eval(X2, V2, A),
                 update(
-                    vec![axpy(X1, X, dt, V2), axpy(V1, V, dt, A), axpy(SumV, SumV, two, V2), axpy(SumA, SumA, two, A)],
+                    vec![
+                        axpy(X1, X, dt, V2),
+                        axpy(V1, V, dt, A),
+                        axpy(SumX, SumX, dt2_6, A),
+                        axpy(SumV, SumV, third, A),
+                    ],
                     false,
                 ),
                 eval(X1, V1, A),
-                update(vec![axpy_sum(X, X, sixth, SumV, 1.0, V1), axpy_sum(V, V, sixth, SumA, 1.0, A)], true),
+                update(vec![copy(X, SumX), axpy(V, SumV, sixth, A)], true),
             ]
         }
         // verlet.rs: a0 = a(x0, v0) unless carried; x1 = x0 + dt (v0 + dt/2 a0),

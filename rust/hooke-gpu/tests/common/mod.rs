@@ -12,8 +12,7 @@ use hooke_gpu::{Gpu, GpuError, GpuHybrid, GpuOptions, GpuSimulation, SimOptions}
 pub const STEPS: u64 = 100;
 
 /// Largest relative deviation of sum_y from the CPU serial reference.
-// RK4 folds its slope sums into the state on the CPU and keeps them apart on the GPU: they round apart by about 1e-5.
-pub const TOLERANCE: f64 = 2e-5;
+pub const TOLERANCE: f64 = 1e-5;
 
 /// The GPU, or `None` with a message when there is none; under `CI=true` a
 /// missing adapter fails the test instead.
