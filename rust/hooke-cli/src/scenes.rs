@@ -3,8 +3,10 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use hooke::hooke_mesh::{self, Resolution, Shape};
-use hooke::{Backend, ClothSpec, Cpu, DropSpec, Layout, PaperMutex, Real, Scene, TetSpec};
+use hooke::hooke_mesh;
+use hooke::{
+    Backend, Cpu, Geometry, Layout, Mass, PaperMutex, Real, Scene, SceneError, SceneKind, SceneParams, Size, TetSpec,
+};
 
 use crate::error::CliError;
 
@@ -26,9 +28,12 @@ pub struct SceneArgs {
     /// Damping: cloth dashpot in N·s/m; tet stiffness-proportional dashpot in s
     #[arg(long, allow_negative_numbers = true)]
     pub damping: Option<f64>,
-    /// Mass: cloth node mass in kg; tet density in kg/m³
+    /// Cloth node mass in kg (the paper's parameter; the density is m / spacing²)
     #[arg(long, allow_negative_numbers = true)]
     pub mass: Option<f64>,
+    /// Density: cloth kg/m² (default 0.1), tet bodies kg/m³ (default 200)
+    #[arg(long, allow_negative_numbers = true)]
+    pub density: Option<f64>,
     /// Cloth bending stiffness in N/m (default 10, or 1/5 of --stiffness); 0 removes the bending springs
     #[arg(long, allow_negative_numbers = true)]
     pub bending: Option<f64>,
@@ -50,132 +55,85 @@ pub struct SceneLabel {
     pub size: String,
 }
 
-pub const SCENES: [&str; 5] = ["cloth", "box", "sphere", "torus", "drop"];
+/// The built-in scenes' names, in the catalogue's order.
+pub fn scene_names() -> Vec<&'static str> {
+    SceneKind::ALL.iter().map(|k| k.name()).collect()
+}
 
 impl SceneArgs {
     pub fn label(&self) -> SceneLabel {
         if let Some(mesh) = &self.mesh {
             return SceneLabel { scene: "mesh".into(), size: mesh.display().to_string() };
         }
-        let size = self.size.clone().unwrap_or_else(|| {
-            match self.scene.as_str() {
-                "cloth" => "50x50",
-                "drop" => "3858",
-                _ => "small",
-            }
-            .to_string()
-        });
+        let size = self
+            .size
+            .clone()
+            .unwrap_or_else(|| SceneKind::parse(&self.scene).map_or("small", SceneKind::default_size).to_string());
         SceneLabel { scene: self.scene.clone(), size }
     }
 
-    /// Builds the scene in scalar `T`.
+    /// Builds the scene in scalar `T` from the core's catalogue.
     pub fn build<T: Real>(&self) -> Result<Scene<T>, CliError> {
-        let label = self.label();
-        if let Some(mesh) = &self.mesh {
+        let params = self.params()?;
+        let mut geometry = if let Some(mesh) = &self.mesh {
             let m = hooke_mesh::read_tetgen(mesh).map_err(hooke::SceneError::from)?;
-            return Ok(self.material(TetSpec::single("mesh", m))?.build()?);
-        }
-        let size = label.size.as_str();
-        match self.scene.as_str() {
-            "cloth" => {
-                let (w, h) = ClothSpec::parse_size(size).map_err(|e| CliError::option("--size", e.to_string()))?;
-                let mut spec = ClothSpec::new(w, h);
-                if let Some(k) = self.stiffness {
-                    (spec.structural_k, spec.shear_k, spec.bending_k) = (k, k, k / 5.0);
-                }
-                if let Some(c) = self.damping {
-                    spec.damping = c;
-                }
-                if let Some(m) = self.mass {
-                    // Node mass m on a grid of spacing h: areal density m / h².
-                    spec.areal_density = m / (spec.spacing() * spec.spacing());
-                }
-                if let Some(k) = self.bending {
-                    spec.bending_k = k;
-                }
-                if let Some(d) = self.drag {
-                    spec.drag = d;
-                }
-                if let Some(g) = self.gravity_vector()? {
-                    spec.gravity = g;
-                }
-                if self.contact.is_some() {
-                    return Err(CliError::option("--contact", "applies to tet bodies, not the cloth (no floor)"));
-                }
-                spec.build().map_err(|e| match e {
-                    hooke::SceneError::InvalidSize { reason, .. } => {
-                        CliError::option("--size", format!("{size}: {reason}"))
-                    }
-                    other => other.into(),
-                })
-            }
-            "box" | "sphere" | "torus" => {
-                let shape = match self.scene.as_str() {
-                    "box" => Shape::Box,
-                    "sphere" => Shape::Sphere,
-                    _ => Shape::Torus,
-                };
-                let res = match size {
-                    "small" => Resolution::Small,
-                    "medium" => Resolution::Medium,
-                    "large" => Resolution::Large,
-                    _ => {
-                        return Err(CliError::option(
-                            "--size",
-                            format!("{size}: {} sizes are small, medium or large", self.scene),
-                        ));
-                    }
-                };
-                Ok(self.material(TetSpec::shape(shape, res))?.build()?)
-            }
-            "drop" => {
-                let n: usize = size.parse().map_err(|_| {
-                    CliError::option("--size", format!("{size}: a drop size is a node count, e.g. 3858"))
-                })?;
-                let spec =
-                    DropSpec { target_nodes: n }.to_tet().map_err(|e| CliError::option("--size", e.to_string()))?;
-                Ok(self.material(spec)?.build()?)
-            }
-            other => Err(CliError::option("--scene", format!("{other}: expected one of {}", SCENES.join(", ")))),
-        }
+            Geometry::tet(TetSpec::single("mesh", m))
+        } else {
+            let kind = SceneKind::parse(&self.scene).ok_or_else(|| {
+                CliError::option("--scene", format!("{}: expected one of {}", self.scene, scene_names().join(", ")))
+            })?;
+            let size = self.label().size;
+            let size_error = |e: SceneError| match e {
+                SceneError::InvalidSize { given, reason } => CliError::option("--size", format!("{given}: {reason}")),
+                other => other.into(),
+            };
+            Size::parse(kind, &size).and_then(Geometry::new).map_err(size_error)?
+        };
+        geometry.build(&params).map_err(|e| match e {
+            SceneError::InvalidSize { given, reason } => CliError::option("--size", format!("{given}: {reason}")),
+            SceneError::NotApplicable { name, reason } => CliError::option(option_of(name), reason.to_string()),
+            other => other.into(),
+        })
+    }
+
+    /// The options as the catalogue's parameters (checked when the scene is built).
+    fn params(&self) -> Result<SceneParams, CliError> {
+        let mass = match (self.mass, self.density) {
+            (Some(_), Some(_)) => return Err(CliError::option("--mass", "give --mass or --density, not both")),
+            (Some(m), None) => Some(Mass::PerNode(m)),
+            (None, d) => d.map(Mass::Density),
+        };
+        let contact = match &self.contact {
+            None => None,
+            Some(c) => Some(
+                hooke::Contact::parse(c)
+                    .ok_or_else(|| CliError::option("--contact", format!("{c}: expected all or surface")))?,
+            ),
+        };
+        let gravity = match self.gravity {
+            None => None,
+            Some(g) if g.is_finite() => Some([0.0, -g, 0.0]),
+            Some(g) => return Err(CliError::option("--gravity", format!("{g}: must be a finite number"))),
+        };
+        Ok(SceneParams {
+            stiffness: self.stiffness,
+            damping: self.damping,
+            mass,
+            bending: self.bending,
+            drag: self.drag,
+            gravity,
+            contact,
+        })
     }
 }
 
-impl SceneArgs {
-    /// `--gravity` as a vector, checked.
-    fn gravity_vector(&self) -> Result<Option<[f64; 3]>, CliError> {
-        match self.gravity {
-            None => Ok(None),
-            Some(g) if g.is_finite() => Ok(Some([0.0, -g, 0.0])),
-            Some(g) => Err(CliError::option("--gravity", format!("{g}: must be a finite number"))),
-        }
-    }
-
-    /// Applies --stiffness/--damping/--mass/--drag/--gravity/--contact to a tet scene.
-    fn material(&self, mut spec: TetSpec) -> Result<TetSpec, CliError> {
-        if self.bending.is_some() {
-            return Err(CliError::option("--bending", "applies to the cloth; tet bodies have no bending springs"));
-        }
-        if let Some(d) = self.drag {
-            spec.drag = d;
-        }
-        if let Some(g) = self.gravity_vector()? {
-            spec.gravity = g;
-        }
-        if let Some(c) = &self.contact {
-            spec.contact = hooke::Contact::parse(c)
-                .ok_or_else(|| CliError::option("--contact", format!("{c}: expected all or surface")))?;
-        }
-        if let Some(e) = self.stiffness {
-            spec.material.young = e;
-        }
-        if let Some(b) = self.damping {
-            spec.material.damping = b;
-        }
-        if let Some(rho) = self.mass {
-            spec.material.density = rho;
-        }
-        Ok(spec)
+/// The option that sets a catalogue parameter.
+fn option_of(parameter: &str) -> &'static str {
+    match parameter {
+        "bending" => "--bending",
+        "contact" => "--contact",
+        "node mass" => "--mass",
+        _ => "--scene",
     }
 }
 

@@ -166,7 +166,11 @@ fn bad_sizes_and_values_exit_2_naming_the_option() {
     fails_with(&["bench", "--stiffness", "-50"], &["stiffness"]);
     fails_with(&["bench", "--scene", "sphere", "--stiffness", "-1"], &["stiffness"]);
     fails_with(&["bench", "--mass", "-0.1"], &["density"]);
-    fails_with(&["bench", "--scene", "torus", "--mass", "nan"], &["density"]);
+    fails_with(&["bench", "--scene", "torus", "--density", "nan"], &["density"]);
+    fails_with(&["bench", "--scene", "torus", "--mass", "1"], &["--mass", "kg/m³"]);
+    fails_with(&["bench", "--mass", "0.1", "--density", "0.1"], &["--mass", "not both"]);
+    fails_with(&["bench", "--scene", "box", "--bending", "1"], &["--bending", "cloth"]);
+    fails_with(&["bench", "--contact", "surface"], &["--contact", "tet bodies"]);
     fails_with(&["bench", "--damping", "-1"], &["damping"]);
     fails_with(&["bench", "--integrator", "leapfrog"], &["--integrator"]);
     fails_with(&["bench", "--backend", "quantum"], &["--backend"]);

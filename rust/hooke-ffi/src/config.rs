@@ -1,7 +1,6 @@
 //! What the apps choose (`SceneConfig`), and turning it into a core scene.
 
-use hooke::hooke_mesh::{Resolution, Shape};
-use hooke::{ClothSpec, DropSpec, IntegratorKind, Model, ProjectiveSettings, Scene, TetMaterial, TetSpec};
+use hooke::{Geometry, IntegratorKind, Mass, Model, ProjectiveSettings, Scene, SceneKind, SceneParams, Size};
 
 use crate::backend::Backend;
 use crate::error::{HookeError, Result};
@@ -28,22 +27,12 @@ impl ModelKind {
 
     /// The name the `hooke` command and the method table use.
     pub fn name(self) -> &'static str {
-        match self {
-            ModelKind::Cloth => "cloth",
-            ModelKind::Box => "box",
-            ModelKind::Sphere => "sphere",
-            ModelKind::Torus => "torus",
-            ModelKind::Drop => "drop",
-        }
+        SceneKind::from(self).name()
     }
 
     /// The resolution an empty `SceneConfig.resolution` stands for.
     pub fn default_resolution(self) -> &'static str {
-        match self {
-            ModelKind::Cloth => "50x50",
-            ModelKind::Drop => "3858",
-            ModelKind::Box | ModelKind::Sphere | ModelKind::Torus => "small",
-        }
+        SceneKind::from(self).default_size()
     }
 }
 
@@ -335,139 +324,55 @@ pub(crate) fn check_solve(settings: ProjectiveSettings, model: &Model<f32>, kind
     }
 }
 
-/// A model's size as its resolution string names it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Size {
-    /// Cloth nodes across and down.
-    Cloth(usize, usize),
-    /// A built-in tetrahedral body.
-    Body(Shape, Resolution),
-    /// A drop scene's target node count.
-    Drop(usize),
-}
-
-impl Size {
-    /// Parses `resolution` for `model` (not yet checked against the limits a build applies).
-    ///
-    /// # Errors
-    /// `InvalidConfig` naming the resolution when it is not of the model's form.
-    pub(crate) fn parse(model: ModelKind, resolution: &str) -> Result<Self> {
-        let bad = |why: &str| HookeError::invalid(format!("resolution {resolution:?} for {model:?}: {why}"));
-        Ok(match model {
-            ModelKind::Cloth => {
-                let (w, h) = ClothSpec::parse_size(resolution).map_err(|_| bad("expected WxH, e.g. 50x50"))?;
-                Size::Cloth(w, h)
-            }
-            ModelKind::Box | ModelKind::Sphere | ModelKind::Torus => {
-                let shape = match model {
-                    ModelKind::Box => Shape::Box,
-                    ModelKind::Sphere => Shape::Sphere,
-                    _ => Shape::Torus,
-                };
-                let res = match resolution.to_ascii_lowercase().as_str() {
-                    "small" => Resolution::Small,
-                    "medium" => Resolution::Medium,
-                    "large" => Resolution::Large,
-                    _ => return Err(bad("expected small, medium or large")),
-                };
-                Size::Body(shape, res)
-            }
-            ModelKind::Drop => Size::Drop(resolution.parse().map_err(|_| bad("expected a node count, e.g. 3858"))?),
-        })
-    }
-
-    /// About how many nodes a scene of this size has (exact for the cloth).
-    pub(crate) fn nodes(self) -> u64 {
-        match self {
-            Size::Cloth(w, h) => (w as u64).saturating_mul(h as u64),
-            Size::Body(shape, res) => shape.target_nodes(res) as u64,
-            Size::Drop(n) => n as u64,
-        }
-    }
-
-    /// The resolution as written canonically: `50x50`, `small`, `3858`.
-    pub(crate) fn canonical(self) -> String {
-        match self {
-            Size::Cloth(w, h) => format!("{w}x{h}"),
-            Size::Body(_, Resolution::Small) => "small".into(),
-            Size::Body(_, Resolution::Medium) => "medium".into(),
-            Size::Body(_, Resolution::Large) => "large".into(),
-            Size::Drop(n) => n.to_string(),
+impl From<ModelKind> for SceneKind {
+    fn from(m: ModelKind) -> Self {
+        match m {
+            ModelKind::Cloth => SceneKind::Cloth,
+            ModelKind::Box => SceneKind::Box,
+            ModelKind::Sphere => SceneKind::Sphere,
+            ModelKind::Torus => SceneKind::Torus,
+            ModelKind::Drop => SceneKind::Drop,
         }
     }
 }
 
-/// A scene's geometry, chosen by model and resolution once; the parameters
-/// are applied on every build (a parameter change rebuilds from this).
-#[derive(Clone, Debug)]
-pub(crate) enum Geometry {
-    Cloth(ClothSpec),
-    /// The bodies, and the spec's own material, gravity and drag (the defaults).
-    Tet {
-        spec: TetSpec,
-        defaults: TetSpec,
-    },
+/// `resolution` for `model`, from the core's catalogue (not yet checked
+/// against the limits a build applies).
+///
+/// # Errors
+/// `InvalidConfig` naming the resolution when it is not of the model's form.
+pub(crate) fn size(model: ModelKind, resolution: &str) -> Result<Size> {
+    Size::parse(model.into(), resolution)
+        .map_err(|e| HookeError::invalid(format!("resolution {resolution:?} for {model:?}: {e}")))
 }
 
-impl Geometry {
-    /// The geometry of `config.model` at `config.resolution`.
+impl SceneConfig {
+    /// The geometry of `model` at `resolution` (the parameters come at each build).
     ///
     /// # Errors
     /// `InvalidConfig` for an unknown or out-of-range resolution.
-    pub(crate) fn new(config: &SceneConfig) -> Result<Self> {
-        let tet = |spec: TetSpec| {
-            let defaults = TetSpec { bodies: Vec::new(), ..spec.clone() };
-            Geometry::Tet { spec, defaults }
-        };
-        Ok(match Size::parse(config.model, config.resolution_or_default())? {
-            Size::Cloth(w, h) => Geometry::Cloth(ClothSpec::new(w, h)),
-            Size::Body(shape, res) => tet(TetSpec::shape(shape, res)),
-            Size::Drop(n) => tet(DropSpec { target_nodes: n }.to_tet()?),
-        })
+    pub(crate) fn geometry(&self) -> Result<Geometry> {
+        Ok(Geometry::new(size(self.model, self.resolution_or_default())?)?)
     }
 
-    /// The default stiffness (`SceneConfig.stiffness` units).
-    pub(crate) fn default_stiffness(&self) -> f64 {
-        match self {
-            Geometry::Cloth(base) => base.structural_k,
-            Geometry::Tet { defaults, .. } => defaults.material.young,
+    /// The catalogue's parameters this config sets.
+    pub(crate) fn params(&self) -> SceneParams {
+        SceneParams {
+            stiffness: self.stiffness,
+            damping: self.damping,
+            mass: self.density.map(Mass::Density),
+            gravity: self.gravity.map(|g| [g.x, g.y, g.z]),
+            drag: self.drag,
+            ..SceneParams::default()
         }
     }
 
-    /// Builds the scene with `config`'s parameters (f32, as the apps run).
+    /// Builds the scene on `geometry` with this config's parameters (f32, as the apps run).
     ///
     /// # Errors
     /// `InvalidConfig` for a NaN, negative or otherwise refused parameter, or
     /// a scene too large for memory.
-    pub(crate) fn build(&mut self, config: &SceneConfig) -> Result<Scene<f32>> {
-        let gravity = match config.gravity {
-            Some(g) if [g.x, g.y, g.z].iter().all(|c| c.is_finite()) => Some([g.x, g.y, g.z]),
-            Some(g) => return Err(HookeError::invalid(format!("gravity = {g:?}: must be finite"))),
-            None => None,
-        };
-        Ok(match self {
-            Geometry::Cloth(base) => {
-                let mut spec = base.clone();
-                if let Some(k) = config.stiffness {
-                    (spec.structural_k, spec.shear_k, spec.bending_k) = (k, k, k / 5.0);
-                }
-                spec.damping = config.damping.unwrap_or(base.damping);
-                spec.areal_density = config.density.unwrap_or(base.areal_density);
-                spec.drag = config.drag.unwrap_or(base.drag);
-                spec.gravity = gravity.unwrap_or(base.gravity);
-                spec.build()?
-            }
-            Geometry::Tet { spec, defaults } => {
-                spec.material = TetMaterial {
-                    young: config.stiffness.unwrap_or(defaults.material.young),
-                    damping: config.damping.unwrap_or(defaults.material.damping),
-                    density: config.density.unwrap_or(defaults.material.density),
-                    ..defaults.material
-                };
-                spec.gravity = gravity.unwrap_or(defaults.gravity);
-                spec.drag = config.drag.unwrap_or(defaults.drag);
-                spec.build()?
-            }
-        })
+    pub(crate) fn build(&self, geometry: &mut Geometry) -> Result<Scene<f32>> {
+        Ok(geometry.build(&self.params())?)
     }
 }

@@ -12,7 +12,7 @@ use std::sync::{Arc, OnceLock};
 
 use serde::Deserialize;
 
-use crate::config::{GlobalSolve, Integrator, MAX_ITERATIONS, ModelKind, SceneConfig, Scheme, Size};
+use crate::config::{GlobalSolve, Integrator, MAX_ITERATIONS, ModelKind, SceneConfig, Scheme, size};
 use crate::error::{HookeError, Result, guarded};
 
 /// The table built into the library: `methods.json` beside this crate's
@@ -215,7 +215,7 @@ struct Table {
 #[derive(Clone, Debug, PartialEq)]
 struct Row {
     model: ModelKind,
-    /// Canonical ([`Size::canonical`]).
+    /// Canonical ([`hooke::Size::canonical`]).
     resolution: String,
     nodes: u64,
     baseline: Method,
@@ -268,7 +268,7 @@ impl Table {
     fn recommended(&self, model: ModelKind, resolution: &str, goal: MethodGoal) -> Result<MethodChoice> {
         let asked = resolution.trim();
         let asked = if asked.is_empty() { model.default_resolution() } else { asked };
-        let size = Size::parse(model, asked)?;
+        let size = size(model, asked)?;
         let nodes = size.nodes();
         if nodes == 0 {
             return Err(HookeError::invalid(format!("resolution {asked:?} for {model:?}: a scene needs nodes")));
@@ -327,7 +327,7 @@ impl Row {
             Text::String(s) => s.trim().to_string(),
             Text::Number(n) => n.to_string(),
         };
-        let size = Size::parse(model, &resolution).map_err(|e| table_error(format!("{at}.resolution: {e}")))?;
+        let size = size(model, &resolution).map_err(|e| table_error(format!("{at}.resolution: {e}")))?;
         if scene.nodes == 0 {
             return Err(table_error(format!("{at}.nodes: must be > 0")));
         }

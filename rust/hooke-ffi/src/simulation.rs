@@ -7,9 +7,7 @@ use hooke::{IntegratorKind, TimeStep};
 use hooke_gpu::{ErrorSlot, Gpu, GpuError, GpuSimulation, SimOptions};
 
 use crate::backend::{Backend, Engine, make_engine};
-use crate::config::{
-    Geometry, GlobalSolve, Integrator, MAX_STEPS_PER_FRAME, SceneConfig, Scheme, Vector3, check_solve,
-};
+use crate::config::{GlobalSolve, Integrator, MAX_STEPS_PER_FRAME, SceneConfig, Scheme, Vector3, check_solve};
 use crate::error::{HookeError, Result, guarded, guarded_or};
 use crate::gpu::gpu_error;
 
@@ -359,7 +357,7 @@ pub(crate) enum FramePositions<'a> {
 struct Inner {
     /// The config as it stands (parameter changes and swaps written back).
     config: SceneConfig,
-    geometry: Geometry,
+    geometry: hooke::Geometry,
     /// The stiffness the simulation started with (`set_stiffness_scale(1)`).
     base_stiffness: f64,
     frame_time: f64,
@@ -444,8 +442,8 @@ impl Inner {
         let engine = make_engine(config.backend, config.threads)?;
         check_pair(config.integrator, config.backend)?;
         let kind = config.integrator_kind()?;
-        let mut geometry = Geometry::new(&config)?;
-        let scene = geometry.build(&config)?;
+        let mut geometry = config.geometry()?;
+        let scene = config.build(&mut geometry)?;
         check_solve(config.projective_settings()?, &scene.model, config.model)?;
         config.resolution = config.resolution_or_default().to_string();
         let (backend, hybrid_errors, gpu) = match engine {
@@ -691,12 +689,12 @@ impl Inner {
     fn reconfigure(&mut self, change: impl FnOnce(&mut SceneConfig)) -> Result<()> {
         let mut config = self.config.clone();
         change(&mut config);
-        let scene = self.geometry.build(&config)?;
+        let scene = config.build(&mut self.geometry)?;
         self.pull()?;
         self.sim.set_scene(scene)?;
         if let Err(e) = self.check_dt().and_then(|()| self.rebuild_device()) {
             // Back to the old parameters (they built before, so they build again).
-            let old = self.geometry.build(&self.config)?;
+            let old = self.config.build(&mut self.geometry)?;
             self.sim.set_scene(old)?;
             self.rebuild_device()?;
             return Err(e);

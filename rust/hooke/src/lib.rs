@@ -39,7 +39,9 @@ pub use integrator::{
 pub use model::{Model, Springs};
 pub use mutex::PaperMutex;
 pub use real::Real;
-pub use scene::{ClothSpec, Contact, DropSpec, Scene, SceneError, TetMaterial, TetSpec};
+pub use scene::{
+    ClothSpec, Contact, DropSpec, Geometry, Mass, Scene, SceneError, SceneKind, SceneParams, Size, TetMaterial, TetSpec,
+};
 pub use sim::{SimError, Simulation, SleepPolicy};
 pub use simd::SimdLevel;
 pub use state::State;

@@ -3,9 +3,11 @@
 //! A builder computes what can be derived (rest lengths, masses, dt) and
 //! validates once, returning `Result<Scene, SceneError>`.
 
+pub mod catalog;
 mod cloth;
 mod tet;
 
+pub use catalog::{Geometry, Mass, SceneKind, SceneParams, Size};
 pub use cloth::ClothSpec;
 pub use tet::{Contact, DropSpec, TetMaterial, TetSpec};
 
@@ -36,6 +38,8 @@ pub enum SceneError {
     InvalidSize { given: String, reason: String },
     #[error("{name} = {value}: {reason}")]
     InvalidParameter { name: &'static str, value: f64, reason: &'static str },
+    #[error("{name}: {reason}")]
+    NotApplicable { name: &'static str, reason: &'static str },
     #[error("{what} needs about {need_mb} MB but only {available_mb} MB of memory is available")]
     TooLarge { what: String, need_mb: u64, available_mb: u64 },
     #[error(transparent)]
