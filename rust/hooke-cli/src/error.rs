@@ -14,8 +14,8 @@ pub enum CliError {
     Backend(#[from] BackendError),
     #[error("{path}: {source}")]
     Io { path: String, source: std::io::Error },
-    #[error("the {integrator} integrator does not run on the {backend} backend")]
-    Unsupported { integrator: String, backend: String },
+    #[error("the {integrator} integrator does not run on the {backend} backend: {reason}")]
+    Unsupported { integrator: String, backend: String, reason: String },
     #[error("{backend}: {reason}")]
     BackendUnavailable { backend: String, reason: String },
 }

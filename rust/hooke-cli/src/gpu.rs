@@ -14,8 +14,8 @@ use std::path::Path;
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
-use hooke::{Backend, Cpu, GlobalSolve, IntegratorKind, Layout, Model, Real, Scene};
-use hooke_gpu::{ForceLayout, Gpu, GpuError, GpuHybrid, GpuOptions, GpuSimulation, SimOptions};
+use hooke::{Backend, Cpu, IntegratorKind, Layout, Model, Real, Scene};
+use hooke_gpu::{DeviceBackend, ForceLayout, Gpu, GpuError, GpuHybrid, GpuOptions, GpuSimulation, SimOptions};
 
 use crate::error::CliError;
 use crate::timing::{Run, Timing, median};
@@ -41,29 +41,19 @@ pub fn adapter_for(backend: &str) -> Option<String> {
     matches!(backend, "gpu" | "gpu-hybrid").then(|| gpu().ok().map(|g| g.adapter_name().to_string())).flatten()
 }
 
-/// Whether `kind` at scalar `T` cannot run on `backend` (the GPU backends run
-/// f32; `gpu` has no device program for implicit Euler or for projective
-/// dynamics with a factorising solve, `direct` or `multigrid`, only for its
-/// `chebyshev` solve; `gpu-hybrid` evaluates spring forces on the device,
-/// which projective dynamics does not use).
-pub fn unsupported<T: Real>(kind: IntegratorKind, backend: &str) -> bool {
-    let device_program = match kind {
-        IntegratorKind::Implicit => false,
-        IntegratorKind::Projective(p) => p.solve == GlobalSolve::Chebyshev,
-        _ => true,
-    };
-    match backend {
-        "gpu" => T::NAME != "f32" || !device_program,
-        "gpu-hybrid" => T::NAME != "f32" || kind.is_projective(),
-        _ => false,
+/// Why `kind` at scalar `T` cannot run on `backend`, if it cannot: the GPU
+/// backends run f32, and `hooke_gpu::support` declares the integrators each runs.
+pub fn refusal<T: Real>(kind: IntegratorKind, backend: &str) -> Option<CliError> {
+    let device = DeviceBackend::parse(backend)?;
+    if T::NAME != "f32" {
+        return Some(precision_error::<T>());
     }
+    hooke_gpu::support::check(kind, device).err().map(|e| gpu_error(backend, e))
 }
 
-fn unsupported_error<T: Real>(kind: IntegratorKind, backend: &str) -> CliError {
-    if T::NAME != "f32" {
-        return precision_error::<T>();
-    }
-    CliError::Unsupported { integrator: hooke_gpu::integrator_label(kind), backend: backend.into() }
+/// Whether `kind` at scalar `T` cannot run on `backend` ([`refusal`]).
+pub fn unsupported<T: Real>(kind: IntegratorKind, backend: &str) -> bool {
+    refusal::<T>(kind, backend).is_some()
 }
 
 fn precision_error<T: Real>() -> CliError {
@@ -92,9 +82,11 @@ pub fn layout_name<T: Real>(model: &Model<T>, layout: Option<Layout>) -> Result<
 
 fn gpu_error(backend: &str, e: GpuError) -> CliError {
     match e {
-        GpuError::Unsupported { integrator, backend } => {
-            CliError::Unsupported { integrator: hooke_gpu::integrator_label(integrator), backend: backend.into() }
-        }
+        GpuError::Unsupported { integrator, backend, reason } => CliError::Unsupported {
+            integrator: hooke_gpu::integrator_label(integrator),
+            backend: backend.into(),
+            reason: reason.into(),
+        },
         GpuError::Layout(msg) => CliError::option("--layout", msg),
         GpuError::InvalidDt(dt) => CliError::option("--dt", format!("{dt}: must be a finite number > 0")),
         other => CliError::BackendUnavailable { backend: backend.into(), reason: other.to_string() },
@@ -127,10 +119,10 @@ pub fn hybrid<T: Real>(
     any.downcast::<Box<dyn Backend<T>>>().map(|b| *b).map_err(|_| precision_error::<T>())
 }
 
-/// The scene in f32, or `Unsupported` for another scalar.
-fn as_f32<T: Real>(scene: Scene<T>, kind: IntegratorKind) -> Result<Scene<f32>, CliError> {
+/// The scene in f32, or the precision error for another scalar.
+fn as_f32<T: Real>(scene: Scene<T>) -> Result<Scene<f32>, CliError> {
     let any: Box<dyn Any> = Box::new(scene);
-    any.downcast::<Scene<f32>>().map(|s| *s).map_err(|_| unsupported_error::<T>(kind, "gpu"))
+    any.downcast::<Scene<f32>>().map(|s| *s).map_err(|_| precision_error::<T>())
 }
 
 /// Times `steps` steps of a device-resident simulation in batches (each
@@ -232,10 +224,10 @@ pub fn bench_gpu<T: Real, R>(
     ask: &BenchSteps<'_>,
     record: impl FnOnce(Run, &Timing, [f64; 3]) -> R,
 ) -> Result<R, CliError> {
-    if unsupported::<T>(kind, "gpu") {
-        return Err(unsupported_error::<T>(kind, "gpu"));
+    if let Some(e) = refusal::<T>(kind, "gpu") {
+        return Err(e);
     }
-    let scene = as_f32(scene, kind)?;
+    let scene = as_f32(scene)?;
     let (nodes, springs, bodies) = (scene.model.node_count(), scene.model.spring_count(), scene.model.bodies.len());
     let mut sim = new_sim(&scene, kind, ask.dt, layout)?;
     let err = |e| gpu_error("gpu", e);
@@ -279,8 +271,8 @@ pub fn for_render() -> Result<&'static Gpu, CliError> {
 /// # Errors
 /// `Unsupported` for implicit Euler; `BackendUnavailable` without an adapter; device errors.
 pub fn device_sim(scene: &Scene<f32>, kind: IntegratorKind, dt: Option<f64>) -> Result<GpuSimulation, CliError> {
-    if unsupported::<f32>(kind, "gpu") {
-        return Err(unsupported_error::<f32>(kind, "gpu"));
+    if let Some(e) = refusal::<f32>(kind, "gpu") {
+        return Err(e);
     }
     new_sim(scene, kind, dt, None)
 }

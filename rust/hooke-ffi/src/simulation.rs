@@ -4,7 +4,7 @@ use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
 
 use hooke::{IntegratorKind, TimeStep};
-use hooke_gpu::{ErrorSlot, Gpu, GpuError, GpuSimulation, SimOptions};
+use hooke_gpu::{DeviceBackend, ErrorSlot, Gpu, GpuSimulation, SimOptions};
 
 use crate::backend::{Backend, Engine, make_engine};
 use crate::config::{GlobalSolve, Integrator, MAX_STEPS_PER_FRAME, SceneConfig, Scheme, Vector3, check_solve};
@@ -382,49 +382,29 @@ struct DeviceSim {
 }
 
 /// A device simulation of `sim`'s scene, integrator and step, from its state.
-/// Every integrator is handed to the device, which says what it cannot run.
 ///
 /// # Errors
 /// `InvalidConfig` naming the pair for an integrator (or projective solve)
-/// with no device program; device errors.
+/// with no device program ([`check_pair`] refuses those first); device errors.
 fn device_sim(gpu: &Gpu, sim: &hooke::Simulation<f32>) -> Result<DeviceSim> {
     let options = SimOptions { dt: Some(sim.dt()), ..SimOptions::default() };
-    let unsupported = |e: GpuError| match e {
-        GpuError::Unsupported { integrator: IntegratorKind::Projective(p), backend } => HookeError::invalid(format!(
-            "the projective integrator with the {} global solve ({} scheme) does not run on the {backend} backend \
-             (use a CPU backend, or a global solve the device has)",
-            p.solve.name(),
-            p.scheme.name()
-        )),
-        GpuError::Unsupported { integrator, backend } => {
-            HookeError::invalid(format!("the {} integrator does not run on the {backend} backend", integrator.name()))
-        }
-        e => gpu_error(e),
-    };
-    let mut device = GpuSimulation::new(gpu, sim.scene(), sim.integrator(), options).map_err(unsupported)?;
+    let mut device = GpuSimulation::new(gpu, sim.scene(), sim.integrator(), options).map_err(gpu_error)?;
     device.set_state(sim.state()).map_err(gpu_error)?;
     Ok(DeviceSim { sim: device, stale: false, calls_since_check: 0 })
 }
 
-/// Refuses an integrator that cannot run on a backend, before anything is
-/// built: implicit Euler has no device program on `gpu`, and `gpu-hybrid`'s
-/// device work is a force evaluation, which projective dynamics never makes.
-/// (Projective on `gpu` is the device's to accept or refuse: `device_sim`.)
+/// Refuses, before anything is built, a pair that `hooke_gpu::support`
+/// declares unsupported (the device backends' list; the CPU backends run every integrator).
 ///
 /// # Errors
-/// `InvalidConfig` naming the pair.
-fn check_pair(integrator: Integrator, backend: Backend) -> Result<()> {
-    match (integrator, backend) {
-        (Integrator::Implicit, Backend::Gpu) => Err(HookeError::invalid(
-            "the implicit integrator does not run on the gpu backend (use gpu-hybrid or a CPU backend, \
-             or another integrator)",
-        )),
-        (Integrator::Projective, Backend::GpuHybrid) => Err(HookeError::invalid(
-            "the projective integrator does not run on the gpu-hybrid backend (its device work is a force \
-             evaluation, which projective dynamics does not make; use a CPU backend)",
-        )),
-        _ => Ok(()),
-    }
+/// `InvalidConfig` naming the pair and why.
+fn check_pair(kind: IntegratorKind, backend: Backend) -> Result<()> {
+    let device = match backend {
+        Backend::Gpu => DeviceBackend::Gpu,
+        Backend::GpuHybrid => DeviceBackend::GpuHybrid,
+        Backend::Serial | Backend::Threads | Backend::PaperMutex => return Ok(()),
+    };
+    hooke_gpu::support::check(kind, device).map_err(gpu_error)
 }
 
 fn saturate(n: u64) -> u32 {
@@ -440,8 +420,8 @@ impl Inner {
         let frame_time = config.frame_time()?;
         // The backend first: refusing a GPU backend should not cost a scene build.
         let engine = make_engine(config.backend, config.threads)?;
-        check_pair(config.integrator, config.backend)?;
         let kind = config.integrator_kind()?;
+        check_pair(kind, config.backend)?;
         let mut geometry = config.geometry()?;
         let scene = config.build(&mut geometry)?;
         check_solve(config.projective_settings()?, &scene.model, config.model)?;
@@ -612,9 +592,10 @@ impl Inner {
     }
 
     fn set_integrator(&mut self, integrator: Integrator) -> Result<()> {
-        check_pair(integrator, self.config.backend)?;
         // The config's settings were checked when they were set.
-        self.swap_integrator(integrator.kind(self.config.projective_settings()?))?;
+        let kind = integrator.kind(self.config.projective_settings()?);
+        check_pair(kind, self.config.backend)?;
+        self.swap_integrator(kind)?;
         self.config.integrator = integrator;
         Ok(())
     }
@@ -652,7 +633,7 @@ impl Inner {
     }
 
     fn set_backend(&mut self, backend: Backend) -> Result<()> {
-        check_pair(self.config.integrator, backend)?;
+        check_pair(self.sim.integrator(), backend)?;
         let engine = make_engine(backend, self.config.threads)?;
         // The latest state, wherever it is, becomes the new engine's.
         self.pull()?;

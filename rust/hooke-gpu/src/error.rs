@@ -11,9 +11,9 @@ pub enum GpuError {
     /// The adapter exists but refused to open a device.
     #[error("the adapter {adapter} could not open a device: {reason}")]
     Device { adapter: String, reason: String },
-    /// The pair cannot run on this backend (the CLI reports it as unsupported).
-    #[error("the {} integrator does not run on the {backend} backend", integrator_label(*integrator))]
-    Unsupported { integrator: IntegratorKind, backend: &'static str },
+    /// The pair cannot run on this backend ([`crate::support::check`] says why).
+    #[error("the {} integrator does not run on the {backend} backend: {reason}", integrator_label(*integrator))]
+    Unsupported { integrator: IntegratorKind, backend: &'static str, reason: &'static str },
     /// The force layout cannot run this model (the stencil on a spring list, `colored` on the GPU).
     #[error("{0}")]
     Layout(String),

@@ -39,6 +39,7 @@ mod model;
 pub mod program;
 pub mod render;
 mod sim;
+pub mod support;
 
 /// The wgpu this crate is built on (surfaces and handles for the FFI's renderer).
 pub use wgpu;
@@ -49,3 +50,4 @@ pub use hybrid::{ErrorSlot, GpuHybrid};
 pub use model::ForceLayout;
 pub use render::{Bounds, OrbitCamera, Positions, Renderer, SurfaceFrame, encode_png};
 pub use sim::{Footprint, GpuSimulation, PositionBuffer, SimOptions};
+pub use support::DeviceBackend;

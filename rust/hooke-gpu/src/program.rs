@@ -235,8 +235,12 @@ pub fn step(kind: IntegratorKind, dt: f32, carried: bool, radius: f64) -> Result
             ops
         }
         IntegratorKind::Projective(p) if p.solve == GlobalSolve::Chebyshev => projective(p, dt, carried, radius),
+        // No device program: `support` says why.
         IntegratorKind::Implicit | IntegratorKind::Projective(_) => {
-            return Err(GpuError::Unsupported { integrator: kind, backend: "gpu" });
+            return Err(match crate::support::check(kind, crate::DeviceBackend::Gpu) {
+                Err(e) => e,
+                Ok(()) => GpuError::Unsupported { integrator: kind, backend: "gpu", reason: "no device program" },
+            });
         }
     })
 }
@@ -391,7 +395,7 @@ mod tests {
         for solve in [GlobalSolve::Direct, GlobalSolve::Multigrid] {
             let kind = IntegratorKind::Projective(ProjectiveSettings { solve, ..ProjectiveSettings::DEFAULT });
             let err = step(kind, 1e-3, true, 0.5).unwrap_err();
-            assert_eq!(err, GpuError::Unsupported { integrator: kind, backend: "gpu" });
+            assert!(matches!(err, GpuError::Unsupported { integrator, backend: "gpu", .. } if integrator == kind));
         }
     }
 

@@ -19,8 +19,9 @@ fn implicit_on_gpu_is_unsupported_and_bad_dt_is_refused() {
     let Some(gpu) = common::gpu() else { return };
     let scene = common::cloth(10, 10);
     let err = GpuSimulation::new(&gpu, &scene, IntegratorKind::Implicit, SimOptions::default()).unwrap_err();
-    assert!(matches!(err, GpuError::Unsupported { integrator: IntegratorKind::Implicit, backend: "gpu" }), "{err}");
-    assert_eq!(err.to_string(), "the implicit integrator does not run on the gpu backend");
+    assert!(matches!(err, GpuError::Unsupported { integrator: IntegratorKind::Implicit, backend: "gpu", .. }), "{err}");
+    let message = err.to_string();
+    assert!(message.starts_with("the implicit integrator does not run on the gpu backend: "), "{message}");
     for dt in [0.0, -1.0, f64::NAN, f64::INFINITY, 1e-60] {
         let options = SimOptions { dt: Some(dt), ..SimOptions::default() };
         let err = GpuSimulation::new(&gpu, &scene, IntegratorKind::Euler, options).unwrap_err();

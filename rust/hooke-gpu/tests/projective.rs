@@ -369,11 +369,10 @@ fn factorising_solves_are_unsupported_naming_the_pair() {
     for solve in [GlobalSolve::Direct, GlobalSolve::Multigrid] {
         let kind = IntegratorKind::Projective(ProjectiveSettings { solve, ..ProjectiveSettings::DEFAULT });
         let err = GpuSimulation::new(&gpu, &scene, kind, SimOptions::default()).unwrap_err();
-        assert_eq!(err, GpuError::Unsupported { integrator: kind, backend: "gpu" });
-        assert_eq!(
-            err.to_string(),
-            format!("the projective ({} solve) integrator does not run on the gpu backend", solve.name())
-        );
+        assert!(matches!(err, GpuError::Unsupported { integrator, backend: "gpu", .. } if integrator == kind), "{err}");
+        let message = err.to_string();
+        let pair = format!("the projective ({} solve) integrator does not run on the gpu backend: ", solve.name());
+        assert!(message.starts_with(&pair), "{message}");
         assert!(matches!(GpuSimulation::plan_footprint(&scene.model, kind, None), Err(GpuError::Unsupported { .. })));
     }
 }

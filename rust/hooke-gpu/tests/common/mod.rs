@@ -98,7 +98,7 @@ pub fn check_scene(name: &str, scene: &Scene<f32>) {
                 sim.run(STEPS).expect("gpu run");
                 results.push(("gpu", sim.positions().expect("readback").sum_f64()[1]));
             }
-            Err(GpuError::Unsupported { integrator, backend: "gpu" }) if integrator == kind && !on_device(kind) => {
+            Err(GpuError::Unsupported { integrator, backend: "gpu", .. }) if integrator == kind && !on_device(kind) => {
                 eprintln!(
                     "[{}] {name:<14} {:<9} gpu         unsupported (typed error)",
                     gpu.adapter_name(),
