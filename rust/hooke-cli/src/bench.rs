@@ -1,20 +1,18 @@
 //! `hooke bench`: time one or more (scene, integrator, backend) runs.
 
 use std::path::PathBuf;
-use std::time::{Duration, Instant};
 
 use clap::Args;
-use hooke::{IntegratorKind, Layout, Real, Scene, SimdLevel, Simulation};
+use hooke::{IntegratorKind, Layout, Real, Scene, SimdLevel, Simulation, Stepper};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
 use crate::error::CliError;
-use crate::gpu::BenchSteps;
 use crate::npy::write_npy;
 use crate::projective::{ProjectiveArgs, check_solve};
 use crate::rss;
 use crate::scenes::{self, SceneArgs, SceneLabel};
-use crate::timing::{Run, Timing, median};
+use crate::timing::{Run, Timing, time_run};
 
 #[derive(Args, Clone, Debug)]
 pub struct BenchArgs {
@@ -190,53 +188,6 @@ impl Record {
     }
 }
 
-/// Times `steps` steps (or fewer once `budget` is spent, but at least `min_steps`),
-/// checking for blow-up at the end.
-pub fn time_steps<T: Real>(
-    sim: &mut Simulation<T>,
-    steps: u64,
-    min_steps: u64,
-    budget: Option<Duration>,
-    pb: &ProgressBar,
-) -> Result<Timing, CliError> {
-    // Warm caches, scratch buffers and the thread pool.
-    sim.step();
-    sim.take_times();
-    let (mut total, mut force, mut integ) = (Vec::new(), Vec::new(), Vec::new());
-    let mut evals = 0;
-    let mut work = hooke::Work::default();
-    let start = Instant::now();
-    let mut done = 0;
-    while done < steps {
-        let t = Instant::now();
-        sim.step();
-        total.push(t.elapsed().as_secs_f64() * 1e3);
-        let p = sim.take_times();
-        force.push(p.force.as_secs_f64() * 1e3);
-        integ.push(p.integrate.as_secs_f64() * 1e3);
-        evals += p.evals;
-        work.add(p.work);
-        done += 1;
-        pb.inc(1);
-        if done >= min_steps && budget.is_some_and(|b| start.elapsed() > b) {
-            break;
-        }
-    }
-    sim.check()?;
-    let min_ms = total.iter().copied().fold(f64::INFINITY, f64::min);
-    Ok(Timing {
-        median_ms: median(&mut total),
-        min_ms,
-        force_ms: median(&mut force),
-        integrate_ms: median(&mut integ),
-        evals_per_step: evals as f64 / done.max(1) as f64,
-        steps: done,
-        work: Some(work.per_step(done)),
-        sleeping_bodies: Some(sim.sleeping_bodies()),
-        solver: sim.solver_stats(),
-    })
-}
-
 /// A progress bar on a terminal, nothing otherwise.
 pub fn progress(len: u64, quiet: bool, msg: String) -> ProgressBar {
     if quiet {
@@ -385,47 +336,48 @@ fn bench_one<T: Real>(
     threads: usize,
     layout: Option<Layout>,
 ) -> Result<Record, CliError> {
-    if back == "gpu" {
-        let ask =
-            BenchSteps { dt: args.dt, check_steps: args.check_steps, steps: args.steps, dump: args.dump.as_deref() };
-        return crate::gpu::bench_gpu(scene, kind, layout, &ask, |run, timing, sums| {
-            Record::new(label, kind, "gpu", run, args.check_steps, timing, sums)
-        });
-    }
-    let backend = scenes::make_backend::<T>(back, threads, layout, args.min_parallel)?;
-    let nodes = scene.model.node_count();
-    let springs = scene.model.spring_count();
-    let layout_name = match back {
-        "paper-mutex" => "pairs-mutex".to_string(),
-        "gpu-hybrid" => crate::gpu::layout_name(&scene.model, layout)?,
-        _ => hooke::Cpu::<T>::serial().with_layout(layout).layout_for(&scene.model)?.name().to_string(),
+    let (nodes, springs, bodies) = (scene.model.node_count(), scene.model.spring_count(), scene.model.bodies.len());
+    // Every backend is stepped through one interface; only what the record
+    // names (threads, layout, adapter) differs.
+    let (mut stepper, used_threads, layout_name, adapter): (Box<dyn Stepper<T>>, _, _, _) = if back == "gpu" {
+        let run = crate::gpu::stepper(&scene, kind, args.dt, layout)?;
+        (run.stepper, 1, run.layout, Some(run.adapter))
+    } else {
+        let backend = scenes::make_backend::<T>(back, threads, layout, args.min_parallel)?;
+        let layout_name = match back {
+            "paper-mutex" => "pairs-mutex".to_string(),
+            "gpu-hybrid" => crate::gpu::layout_name(&scene.model, layout)?,
+            _ => hooke::Cpu::<T>::serial().with_layout(layout).layout_for(&scene.model)?.name().to_string(),
+        };
+        let used_threads = backend.threads();
+        let mut sim = Simulation::new(scene, kind, backend, args.dt)?;
+        if args.no_sleep {
+            sim.set_sleep(None);
+        }
+        (Box::new(sim), used_threads, layout_name, crate::gpu::adapter_for(back))
     };
-    let used_threads = backend.threads();
-    let bodies = scene.model.bodies.len();
-    let mut sim = Simulation::new(scene, kind, backend, args.dt)?;
-    if args.no_sleep {
-        sim.set_sleep(None);
-    }
     let pb = progress(
         args.check_steps + args.steps + 1,
         args.json,
         format!("{} {} {} {back}", label.scene, label.size, kind.name()),
     );
-    for _ in 0..args.check_steps {
-        sim.step();
-        pb.inc(1);
-    }
-    sim.check()?;
-    let sums = sim.state().pos.sum_f64();
+    stepper.advance(args.check_steps)?;
+    stepper.finish()?;
+    pb.inc(args.check_steps);
+    stepper.check()?;
+    let checked = stepper.read_state()?;
+    let sums = checked.pos.sum_f64();
     if let Some(path) = &args.dump {
-        write_npy(path, &sim.state().pos)?;
+        write_npy(path, &checked.pos)?;
     }
+    drop(checked);
     let rss_after_check = rss::current_mb();
     if args.settle > 0.0 {
         pb.set_message(format!("settling {} s", args.settle));
-        sim.run((args.settle / sim.dt()).ceil() as u64)?;
+        stepper.advance((args.settle / stepper.dt()).ceil() as u64)?;
+        stepper.check()?;
     }
-    let timing = time_steps(&mut sim, args.steps, args.steps, None, &pb)?;
+    let timing = time_run(stepper.as_mut(), args.steps, args.steps, None, &pb)?;
     pb.finish_and_clear();
     let run = Run {
         nodes,
@@ -433,8 +385,8 @@ fn bench_one<T: Real>(
         threads: used_threads,
         layout: layout_name,
         precision: T::NAME,
-        dt: sim.dt(),
-        adapter: crate::gpu::adapter_for(back),
+        dt: stepper.dt(),
+        adapter,
         bodies,
     };
     let mut record = Record::new(label, kind, back, run, args.check_steps, &timing, sums);

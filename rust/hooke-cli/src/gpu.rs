@@ -10,15 +10,12 @@
 //! contains `HOOKE_GPU_ADAPTER`; `WGPU_BACKEND` picks the API (e.g. `vulkan`).
 
 use std::any::Any;
-use std::path::Path;
 use std::sync::OnceLock;
-use std::time::{Duration, Instant};
 
-use hooke::{Backend, Cpu, IntegratorKind, Layout, Model, Real, Scene};
+use hooke::{Backend, Cpu, IntegratorKind, Layout, Model, Real, Scene, Stepper};
 use hooke_gpu::{DeviceBackend, ForceLayout, Gpu, GpuError, GpuHybrid, GpuOptions, GpuSimulation, SimOptions};
 
 use crate::error::CliError;
-use crate::timing::{Run, Timing, median};
 
 /// The GPU, opened once per process.
 fn gpu() -> Result<&'static Gpu, String> {
@@ -119,65 +116,6 @@ pub fn hybrid<T: Real>(
     any.downcast::<Box<dyn Backend<T>>>().map(|b| *b).map_err(|_| precision_error::<T>())
 }
 
-/// The scene in f32, or the precision error for another scalar.
-fn as_f32<T: Real>(scene: Scene<T>) -> Result<Scene<f32>, CliError> {
-    let any: Box<dyn Any> = Box::new(scene);
-    any.downcast::<Scene<f32>>().map(|s| *s).map_err(|_| precision_error::<T>())
-}
-
-/// Times `steps` steps of a device-resident simulation in batches (each
-/// `batch` steps recorded and submitted, then one wait), stopping once `budget` is spent after
-/// at least `min_steps`. Per-step times are batch time / batch size; the
-/// force/integrate split is not measured on the device (NaN).
-fn time_batches(
-    sim: &mut GpuSimulation,
-    steps: u64,
-    min_steps: u64,
-    budget: Option<Duration>,
-) -> Result<Timing, CliError> {
-    let err = |e| gpu_error("gpu", e);
-    // Warm the pipelines and the first step (Verlet: two evaluations; BDF2: its restart).
-    sim.run(1).map_err(err)?;
-    sim.wait().map_err(err)?;
-    // A sample spans up to four submits, so recording overlaps execution as in a real run.
-    let batch = (steps / 10).clamp(1, 4 * sim.steps_per_submit() as u64);
-    let mut per_step = Vec::new();
-    let (mut done, start) = (0, Instant::now());
-    while done < steps {
-        let k = batch.min(steps - done);
-        let t = Instant::now();
-        sim.run(k).map_err(err)?;
-        sim.wait().map_err(err)?;
-        per_step.push(t.elapsed().as_secs_f64() * 1e3 / k as f64);
-        done += k;
-        if done >= min_steps && budget.is_some_and(|b| start.elapsed() > b) {
-            break;
-        }
-    }
-    let state = sim.state().map_err(err)?;
-    if !state.is_finite() {
-        return Err(CliError::Sim(hooke::SimError::Unstable {
-            step: state.step,
-            time: state.time,
-            suggested_dt: sim.dt() / 4.0,
-        }));
-    }
-    let min_ms = per_step.iter().copied().fold(f64::INFINITY, f64::min);
-    let evals = sim.evals_per_step();
-    Ok(Timing {
-        median_ms: median(&mut per_step),
-        min_ms,
-        force_ms: f64::NAN,
-        integrate_ms: f64::NAN,
-        evals_per_step: evals as f64,
-        steps: done,
-        // The device-resident backend keeps no work counters (every spring and node, every step).
-        work: None,
-        sleeping_bodies: None,
-        solver: None,
-    })
-}
-
 fn new_sim(
     scene: &Scene<f32>,
     kind: IntegratorKind,
@@ -189,73 +127,35 @@ fn new_sim(
     GpuSimulation::new(gpu, scene, kind, options).map_err(|e| gpu_error("gpu", e))
 }
 
-/// `hooke paper`'s timing of one cell on `gpu`.
-pub fn time_gpu(
-    scene: &Scene<f32>,
-    kind: IntegratorKind,
-    steps: u64,
-    min_steps: u64,
-    budget: Option<Duration>,
-) -> Result<Timing, CliError> {
-    let mut sim = new_sim(scene, kind, None, None)?;
-    time_batches(&mut sim, steps, min_steps, budget)
+/// A `gpu` simulation, stepped like any other, and what its record reports.
+pub struct DeviceRun<T: Real> {
+    pub stepper: Box<dyn Stepper<T>>,
+    pub layout: String,
+    pub adapter: String,
 }
 
-/// What `hooke bench` asks of a `gpu` run.
-pub struct BenchSteps<'a> {
-    /// The time step (None: the scene's).
-    pub dt: Option<f64>,
-    /// Steps run before the position sums are taken.
-    pub check_steps: u64,
-    /// Steps timed after them.
-    pub steps: u64,
-    /// Where to write the positions after the check steps.
-    pub dump: Option<&'a Path>,
-}
-
-/// `hooke bench` on `gpu`: the check steps in one run, then timed batches.
-/// `record` makes the row from what ran, its timing and the position sums
-/// after the check steps; it runs while the simulation still holds its
-/// buffers, so the row's resident memory includes them.
-pub fn bench_gpu<T: Real, R>(
-    scene: Scene<T>,
+/// A device-resident simulation of `scene` in scalar `T` (f32 only) with
+/// step `dt` (None: the scene's), for `bench` and `paper` to time.
+///
+/// # Errors
+/// The pair's refusal, the precision error, no adapter, device errors.
+pub fn stepper<T: Real>(
+    scene: &Scene<T>,
     kind: IntegratorKind,
+    dt: Option<f64>,
     layout: Option<Layout>,
-    ask: &BenchSteps<'_>,
-    record: impl FnOnce(Run, &Timing, [f64; 3]) -> R,
-) -> Result<R, CliError> {
+) -> Result<DeviceRun<T>, CliError> {
     if let Some(e) = refusal::<T>(kind, "gpu") {
         return Err(e);
     }
-    let scene = as_f32(scene)?;
-    let (nodes, springs, bodies) = (scene.model.node_count(), scene.model.spring_count(), scene.model.bodies.len());
-    let mut sim = new_sim(&scene, kind, ask.dt, layout)?;
-    let err = |e| gpu_error("gpu", e);
-    sim.run(ask.check_steps).map_err(err)?;
-    let checked = sim.state().map_err(err)?;
-    if !checked.is_finite() {
-        return Err(CliError::Sim(hooke::SimError::Unstable {
-            step: checked.step,
-            time: checked.time,
-            suggested_dt: sim.dt() / 4.0,
-        }));
-    }
-    let sums = checked.pos.sum_f64();
-    if let Some(path) = ask.dump {
-        crate::npy::write_npy(path, &checked.pos)?;
-    }
-    let timing = time_batches(&mut sim, ask.steps, ask.steps, None)?;
-    let run = Run {
-        nodes,
-        springs,
-        threads: 1,
-        layout: sim.layout().name().into(),
-        precision: "f32",
-        dt: sim.dt(),
-        adapter: Some(sim.adapter_name().to_string()),
-        bodies,
-    };
-    Ok(record(run, &timing, sums))
+    let scene = (scene as &dyn Any).downcast_ref::<Scene<f32>>().ok_or_else(precision_error::<T>)?;
+    let sim = new_sim(scene, kind, dt, layout)?;
+    let (layout, adapter) = (sim.layout().name().to_string(), sim.adapter_name().to_string());
+    let boxed: Box<dyn Stepper<f32>> = Box::new(sim);
+    // `Box<dyn Stepper<f32>>` is a `Box<dyn Stepper<T>>` exactly when T is f32.
+    let any: Box<dyn Any> = Box::new(boxed);
+    let stepper = any.downcast::<Box<dyn Stepper<T>>>().map(|b| *b).map_err(|_| precision_error::<T>())?;
+    Ok(DeviceRun { stepper, layout, adapter })
 }
 
 /// The GPU `hooke render` draws with (the one the GPU backends use).

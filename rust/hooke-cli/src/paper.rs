@@ -4,13 +4,14 @@ use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 use clap::Args;
-use hooke::{GlobalSolve, IntegratorKind, ProjectiveSettings, Scheme, Simulation};
+use hooke::{GlobalSolve, IntegratorKind, ProjectiveSettings, Scheme, Simulation, Stepper};
 use hooke_ffi::paper;
 use serde::Serialize;
 
-use crate::bench::{progress, time_steps};
+use crate::bench::progress;
 use crate::error::CliError;
 use crate::scenes::{self, SceneArgs};
+use crate::timing::time_run;
 
 #[derive(Args, Clone, Debug)]
 pub struct PaperArgs {
@@ -194,14 +195,14 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
             for &back in &backends {
                 overall.set_message(format!("{} {} {back}", sizes[i], kind.name()));
                 let budget = Some(Duration::from_secs_f64(args.budget));
-                // `gpu` is device-resident (not a core backend): timed in batches of steps.
-                let t = if back == "gpu" {
-                    crate::gpu::time_gpu(&base, kind, args.steps, 5, budget)?
+                // `gpu` is device-resident (not a core backend); both step through one interface.
+                let mut stepper: Box<dyn Stepper<f32>> = if back == "gpu" {
+                    crate::gpu::stepper(&base, kind, None, None)?.stepper
                 } else {
                     let backend = scenes::make_backend::<f32>(back, threads, None, None)?;
-                    let mut sim = Simulation::new(base.clone(), kind, backend, None)?;
-                    time_steps(&mut sim, args.steps, 5, budget, &indicatif::ProgressBar::hidden())?
+                    Box::new(Simulation::new(base.clone(), kind, backend, None)?)
                 };
+                let t = time_run(stepper.as_mut(), args.steps, 5, budget, &indicatif::ProgressBar::hidden())?;
                 ours.insert(back.to_string(), t.median_ms);
                 overall.inc(1);
             }

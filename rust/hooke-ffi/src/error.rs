@@ -60,6 +60,7 @@ impl From<SimError> for HookeError {
         match e {
             SimError::InvalidDt(_) => HookeError::invalid(e.to_string()),
             SimError::Unstable { step, time, suggested_dt } => HookeError::Unstable { step, time, suggested_dt },
+            SimError::Device(reason) => HookeError::GpuUnavailable { reason },
         }
     }
 }

@@ -4,7 +4,7 @@
 
 use std::time::{Duration, Instant};
 
-use hooke::{IntegratorKind, Model, Scene, State, Vec3s};
+use hooke::{IntegratorKind, Model, Scene, SimError, State, Stepper, Vec3s};
 
 use crate::context::Gpu;
 use crate::error::{GpuError, Result};
@@ -460,6 +460,79 @@ impl GpuSimulation {
     /// Springs in the model.
     pub fn spring_count(&self) -> usize {
         self.model.springs
+    }
+}
+
+/// A device error as the stepping interface's: the one failure left once a
+/// simulation runs (a bad dt is refused before).
+fn device_error(e: GpuError) -> SimError {
+    match e {
+        GpuError::InvalidDt(dt) => SimError::InvalidDt(dt),
+        other => SimError::Device(other.to_string()),
+    }
+}
+
+impl Stepper<f32> for GpuSimulation {
+    fn integrator(&self) -> IntegratorKind {
+        self.kind
+    }
+
+    fn dt(&self) -> f64 {
+        GpuSimulation::dt(self)
+    }
+
+    fn set_dt(&mut self, dt: f64) -> std::result::Result<(), SimError> {
+        GpuSimulation::set_dt(self, dt).map_err(device_error)
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn advance(&mut self, steps: u64) -> std::result::Result<(), SimError> {
+        self.run(steps).map_err(device_error)
+    }
+
+    fn finish(&mut self) -> std::result::Result<(), SimError> {
+        self.wait().map_err(device_error)
+    }
+
+    /// Finite positions and velocities (one readback). The device keeps no
+    /// spectrum of the model, so the step suggested is a quarter of this one.
+    fn check(&mut self) -> std::result::Result<(), SimError> {
+        let state = self.state().map_err(device_error)?;
+        if state.is_finite() {
+            Ok(())
+        } else {
+            let suggested_dt = hooke::stepper::step_after_blowup(GpuSimulation::dt(self), None);
+            Err(SimError::Unstable { step: state.step, time: state.time, suggested_dt })
+        }
+    }
+
+    fn read_state(&mut self) -> std::result::Result<State<f32>, SimError> {
+        self.state().map_err(device_error)
+    }
+
+    fn take_times(&mut self) -> Option<hooke::PhaseTimes> {
+        None
+    }
+
+    fn evals_per_step(&self) -> f64 {
+        GpuSimulation::evals_per_step(self) as f64
+    }
+
+    /// A sample spans up to four submits, so recording overlaps execution as in a real run.
+    fn steps_per_sample(&self, steps: u64) -> u64 {
+        (steps / 10).clamp(1, 4 * self.steps_per_submit as u64)
+    }
+
+    fn solver_stats(&self) -> Option<hooke::integrator::SolverStats> {
+        None
+    }
+
+    /// The device keeps every body awake.
+    fn sleeping_bodies(&self) -> Option<usize> {
+        None
     }
 }
 

@@ -25,6 +25,7 @@ pub mod scene;
 pub mod sim;
 pub mod simd;
 pub mod state;
+pub mod stepper;
 pub mod strain;
 pub mod study;
 pub mod timestep;
@@ -45,6 +46,7 @@ pub use scene::{
 pub use sim::{SimError, Simulation, SleepPolicy};
 pub use simd::SimdLevel;
 pub use state::State;
+pub use stepper::Stepper;
 pub use timestep::TimeStep;
 pub use vec3s::Vec3s;
 

@@ -32,6 +32,9 @@ pub enum SimError {
         "unstable at step {step} (t = {time:.6} s): the state is no longer finite, is running away, or a spring has doubled or collapsed; try dt <= {suggested_dt:.3e} s"
     )]
     Unstable { step: u64, time: f64, suggested_dt: f64 },
+    /// A device stepping the simulation failed (lost, out of memory, a readback).
+    #[error("the device failed: {0}")]
+    Device(String),
 }
 
 /// Steps a scene with a chosen integrator and backend, double-buffering the state.
@@ -153,9 +156,7 @@ impl<T: Real> Simulation<T> {
     /// smaller: a step barely below the one that failed is no advice (and an
     /// f32 dt of one frame rounds above the f64 frame cap that auto steps have).
     pub fn suggested_dt(&self) -> f64 {
-        let auto = auto_dt(self.integrator.kind(), self.spectrum());
-        let dt = self.dt();
-        if auto < 0.9 * dt { auto } else { dt / 4.0 }
+        crate::stepper::step_after_blowup(self.dt(), Some(auto_dt(self.integrator.kind(), self.spectrum())))
     }
 
     /// Steps per blow-up check in [`Simulation::run`]: one display frame's worth.
