@@ -3,7 +3,7 @@
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
 
-use hooke::{IntegratorKind, TimeStep};
+use hooke::{IntegratorKind, Stepper, TimeStep};
 use hooke_gpu::{DeviceBackend, ErrorSlot, Gpu, GpuSimulation, SimOptions};
 
 use crate::backend::{Backend, Engine, make_engine};
@@ -486,42 +486,47 @@ impl Inner {
         }
         let steps = steps as u64;
         self.target_time = target;
-        let (wall, force, integrate, work, stats) = match &mut self.device {
-            Some(d) => {
-                let start = Instant::now();
-                if steps > 0 {
-                    d.sim.run(steps).map_err(gpu_error)?;
-                    d.stale = true;
-                }
-                // Waiting is part of the step: the report times work done, not work queued.
-                d.sim.wait().map_err(gpu_error)?;
-                let wall = start.elapsed();
-                d.calls_since_check += 1;
-                let check = self.config.report_energy || d.calls_since_check >= GPU_CHECK_EVERY_CALLS;
-                if check {
-                    self.pull()?;
-                    self.sim.check()?;
-                }
-                (wall, None, None, hooke::Work::default(), None)
-            }
-            None => {
-                self.sim.take_times();
-                let start = Instant::now();
-                let run = if steps > 0 { self.sim.run(steps) } else { Ok(()) };
-                let wall = start.elapsed();
-                let times = self.sim.take_times();
-                if let Some(e) = self.hybrid_errors.as_ref().and_then(ErrorSlot::take) {
-                    log::warn!("gpu-hybrid: {e}");
-                    return Err(gpu_error(e));
-                }
-                if let Err(e) = run {
-                    log::warn!("{e}");
-                    return Err(e.into());
-                }
-                let stats = if steps > 0 { self.sim.solver_stats() } else { None };
-                (wall, Some(times.force), Some(times.integrate), times.work, stats)
-            }
+        // Both engines step through the one interface; a frame's run on the
+        // CPU is checked once a display frame, as `Simulation::run` does.
+        let on_device = self.device.is_some();
+        let every = if on_device { steps.max(1) } else { self.sim.steps_per_check() };
+        let stepper: &mut dyn Stepper<f32> = match &mut self.device {
+            Some(d) => &mut d.sim,
+            None => &mut self.sim,
         };
+        stepper.take_times();
+        let start = Instant::now();
+        let mut done = 0;
+        let mut run = Ok(());
+        while done < steps && run.is_ok() {
+            let k = every.min(steps - done);
+            run = stepper.advance(k).and_then(|()| if on_device { Ok(()) } else { stepper.check() });
+            done += k;
+        }
+        // Waiting is part of the step: the report times work done, not work queued.
+        let run = run.and_then(|()| stepper.finish());
+        let wall = start.elapsed();
+        let times = stepper.take_times();
+        if let Some(e) = self.hybrid_errors.as_ref().and_then(ErrorSlot::take) {
+            log::warn!("gpu-hybrid: {e}");
+            return Err(gpu_error(e));
+        }
+        if let Err(e) = run {
+            log::warn!("{e}");
+            return Err(e.into());
+        }
+        if let Some(d) = &mut self.device {
+            d.stale |= steps > 0;
+            d.calls_since_check += 1;
+            if self.config.report_energy || d.calls_since_check >= GPU_CHECK_EVERY_CALLS {
+                // The core's full check (runaway, strain) on the state read back.
+                self.pull()?;
+                self.sim.check()?;
+            }
+        }
+        let work = times.map_or_else(hooke::Work::default, |t| t.work);
+        let (force, integrate) = (times.map(|t| t.force), times.map(|t| t.integrate));
+        let stats = if steps > 0 && !on_device { self.sim.solver_stats() } else { None };
         let work = work.per_step(steps);
         let per_step = |d: Duration| if steps > 0 { d.as_secs_f64() * 1e3 / steps as f64 } else { 0.0 };
         let split = |d: Option<Duration>| d.map_or(f64::NAN, per_step);
