@@ -1,3 +1,4 @@
+// Long: the table's file format, its checks and its lookup are one thing; a third of the file is their tests.
 //! The method table: for each model and size, the methods a one-second
 //! work-precision study named, so that a new scene opens with one of them.
 //!

@@ -1,3 +1,4 @@
+// Long: the exported object and the frame loop behind its lock (`Inner`) share every invariant (the device copy, the target time).
 //! The `Simulation` object: a core simulation behind a lock, stepped by display frames.
 
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};

@@ -1,3 +1,4 @@
+// Long: set-up, stepping, readback and the `Stepper` impl of one device simulation, all over the same buffers and plans.
 //! `gpu`: a device-resident simulation. Forces, integration and floor contact
 //! run on the device; many steps go into one submit; the state is read back
 //! only when asked.

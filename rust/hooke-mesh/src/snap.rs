@@ -1,3 +1,4 @@
+// Long: one algorithm, its passes (corners, edges, faces, relaxation) in the order they run, each guarded the same way.
 //! Guarded snapping of boundary nodes onto the body's sharp features and its surface.
 //!
 //! Stuffing puts every boundary node on the surface, but it rounds off sharp features:

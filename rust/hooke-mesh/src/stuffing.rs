@@ -1,3 +1,4 @@
+// Long: one algorithm (lattice, cut points, warping, the stencil table), read top to bottom.
 //! Isosurface stuffing of a body on a body-centred cubic (BCC) lattice.
 //!
 //! The method follows the idea of Labelle & Shewchuk (2007):
