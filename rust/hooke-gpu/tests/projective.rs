@@ -62,7 +62,7 @@ fn thrown_box(drag: f32) -> Scene<f32> {
 
 /// The CPU serial run: `steps` steps at each `(dt, steps)` in turn. Sleeping
 /// is off: the device keeps every body awake.
-fn serial(scene: &Scene<f32>, kind: IntegratorKind, legs: &[(f64, u64)]) -> State<f32> {
+fn serial<T: hooke::Real>(scene: &Scene<T>, kind: IntegratorKind, legs: &[(f64, u64)]) -> State<T> {
     let mut sim = Simulation::new(scene.clone(), kind, Box::new(Cpu::serial()), Some(legs[0].0)).expect("sim");
     sim.set_sleep(None);
     for &(dt, steps) in legs {
@@ -260,25 +260,6 @@ fn an_undamped_cloth_agrees() {
     within(&cases);
 }
 
-/// `serial` in f64, positions rounded to f32.
-fn serial_f64(scene: &Scene<f64>, kind: IntegratorKind, legs: &[(f64, u64)]) -> hooke::Vec3s<f32> {
-    let mut sim = Simulation::new(scene.clone(), kind, Box::new(Cpu::serial()), Some(legs[0].0)).expect("sim");
-    sim.set_sleep(None);
-    for &(dt, steps) in legs {
-        sim.set_dt(dt).expect("dt");
-        for _ in 0..steps {
-            sim.step();
-        }
-    }
-    let p = &sim.state().pos;
-    let mut out = hooke::Vec3s::<f32>::zeros(p.len());
-    for i in 0..p.len() {
-        let [x, y, z] = p.get(i);
-        out.set(i, [x as f32 as f64, y as f32 as f64, z as f32 as f64]);
-    }
-    out
-}
-
 /// 60 steps of 1/60 s and of 1/30 s: finite, and as close to the CPU as the
 /// CPU in f32 is to the same run in f64 (or within the bound). Round-off
 /// enters both f32 runs at every operation and grows fastest while a body
@@ -293,7 +274,8 @@ fn long_runs(name: &str, scene: &Scene<f32>, exact: &Scene<f64>, iterations: u32
             let kind = chebyshev(scheme, iterations);
             let legs = [(dt, 60)];
             let diff = compare(&gpu, name, scene, kind, &legs, None);
-            let spread = common::max_diff(&serial(scene, kind, &legs).pos, &serial_f64(exact, kind, &legs));
+            let spread =
+                common::max_diff(&serial(scene, kind, &legs).pos, &serial(exact, kind, &legs).cast::<f32>().pos);
             eprintln!(
                 "    {name} {} dt 1/{:.0}: gpu vs cpu {diff:.2e} m, cpu f32 vs f64 {spread:.2e} m",
                 describe(kind),
