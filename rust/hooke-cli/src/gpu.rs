@@ -1,10 +1,10 @@
 //! The GPU backends in the CLI.
 //!
 //! `gpu-hybrid` is a core `Backend` and goes through `make_backend` like the
-//! CPU backends. `gpu` is a device-resident simulation, not a `Backend`, so
-//! `bench` and `paper` hand it to [`bench_gpu`] and [`time_gpu`] here, which
-//! time batches of steps (many per submit, one wait per batch) instead of
-//! single steps.
+//! CPU backends. `gpu` is a device-resident simulation, not a `Backend`:
+//! [`stepper`] makes one, and `bench` and `paper` time it through
+//! `hooke::Stepper` like any other, in samples of several steps (many per
+//! submit, one wait per sample) instead of single steps.
 //!
 //! The adapter is the best one (discrete first), or the one whose name
 //! contains `HOOKE_GPU_ADAPTER`; `WGPU_BACKEND` picks the API (e.g. `vulkan`).
