@@ -185,6 +185,18 @@ pub fn step(kind: IntegratorKind, dt: f32, carried: bool, radius: f64) -> Result
             let sixth = dt / 6.0;
             let third = dt / 3.0;
             let dt2_6 = dt * sixth;
+            // Stages 2 and 3: the next stage's input from this one's, and the sums.
+            let stage = |x: Field, v: Field, step: f32, v_in: Field| {
+                update(
+                    vec![
+                        axpy(x, X, step, v_in),
+                        axpy(v, V, step, A),
+                        axpy(SumX, SumX, dt2_6, A),
+                        axpy(SumV, SumV, third, A),
+                    ],
+                    false,
+                )
+            };
             vec![
                 eval(X, V, A),
                 update(
@@ -198,25 +210,9 @@ pub fn step(kind: IntegratorKind, dt: f32, carried: bool, radius: f64) -> Result
                     false,
                 ),
                 eval(X1, V1, A),
-                update(
-                    vec![
-                        axpy(X2, X, half, V1),
-                        axpy(V2, V, half, A),
-                        axpy(SumX, SumX, dt2_6, A),
-                        axpy(SumV, SumV, third, A),
-                    ],
-                    false,
-                ),
+                stage(X2, V2, half, V1),
                 eval(X2, V2, A),
-                update(
-                    vec![
-                        axpy(X1, X, dt, V2),
-                        axpy(V1, V, dt, A),
-                        axpy(SumX, SumX, dt2_6, A),
-                        axpy(SumV, SumV, third, A),
-                    ],
-                    false,
-                ),
+                stage(X1, V1, dt, V2),
                 eval(X1, V1, A),
                 update(vec![copy(X, SumX), axpy(V, SumV, sixth, A)], true),
             ]
