@@ -116,8 +116,8 @@ class SimulationTest {
                 // On gpu the passes run back to back on the device: no force/integrate split (NaN).
                 val split = if (backend == Backend.GPU) r.forceMs.isNaN() && r.integrateMs.isNaN() else r.forceMs >= 0.0 && r.integrateMs >= 0.0
                 assertTrue(what, r.totalMs > 0.0 && split && r.stepsPerSecond > 0.0 && r.realtimeFactor > 0.0)
-                // Projective reports its iterations (10 by default); the explicit integrators have none.
-                if (integrator == Integrator.PROJECTIVE) assertEquals(what, 10u, r.iterations)
+                // Projective reports its iterations (by default TR-BDF2's 10 in each of two stages); the explicit integrators have none.
+                if (integrator == Integrator.PROJECTIVE) assertEquals(what, 20u, r.iterations)
                 if (integrator != Integrator.PROJECTIVE && integrator != Integrator.IMPLICIT) assertEquals(what, 0u, r.iterations)
                 assertTrue(what, floats(sim.positionsBytes()).all { it.isFinite() })
                 assertEquals(integrator, sim.config().integrator)
@@ -178,7 +178,7 @@ class SimulationTest {
             assertEquals(1.0 / 60, sim.dt(), 1e-8) // auto dt: one display frame
             val r = sim.step(2u)
             assertEquals(2u, r.steps)
-            assertEquals(10u, r.iterations)
+            assertEquals(20u, r.iterations) // TR-BDF2: 10 in each of its two stages
             assertEquals(0u, r.linearIterations) // the direct solve has no inner iterations
             // Simulated seconds per wall second of the stepping.
             assertEquals(r.dt / (r.totalMs * 1e-3), r.realtimeFactor, 1e-9 * r.realtimeFactor)

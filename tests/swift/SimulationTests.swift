@@ -135,8 +135,8 @@ final class SimulationTests: XCTestCase {
                     // On gpu the passes run back to back on the device: no force/integrate split (NaN).
                     let split = backend == .gpu ? r.forceMs.isNaN && r.integrateMs.isNaN : r.forceMs >= 0 && r.integrateMs >= 0
                     XCTAssertTrue(r.totalMs > 0 && split && r.stepsPerSecond > 0 && r.realtimeFactor > 0, what)
-                    // Projective reports its iterations (10 by default); the explicit integrators have none.
-                    if integrator == .projective { XCTAssertEqual(r.iterations, 10, what) }
+                    // Projective reports its iterations (by default TR-BDF2's 10 in each of two stages); the explicit integrators have none.
+                    if integrator == .projective { XCTAssertEqual(r.iterations, 20, what) }
                     if integrator != .projective && integrator != .implicit { XCTAssertEqual(r.iterations, 0, what) }
                     XCTAssertTrue(floats(sim.positionsBytes()).allSatisfy { $0.isFinite }, what)
                     XCTAssertEqual(sim.config().integrator, integrator)
@@ -194,7 +194,7 @@ final class SimulationTests: XCTestCase {
         XCTAssertEqual(sim.dt(), 1.0 / 60, accuracy: 1e-8) // auto dt: one display frame
         let r = try sim.step(frames: 2)
         XCTAssertEqual(r.steps, 2)
-        XCTAssertEqual(r.iterations, 10)
+        XCTAssertEqual(r.iterations, 20) // TR-BDF2: 10 in each of its two stages
         XCTAssertEqual(r.linearIterations, 0) // the direct solve has no inner iterations
         // Simulated seconds per wall second of the stepping.
         XCTAssertEqual(r.realtimeFactor, r.dt / (r.totalMs * 1e-3), accuracy: 1e-9 * r.realtimeFactor)

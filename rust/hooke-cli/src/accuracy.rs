@@ -29,7 +29,7 @@ pub struct AccuracyArgs {
     /// Integrators, comma-separated, or all
     #[arg(long, default_value = "all")]
     pub integrator: String,
-    /// Projective: schemes to run, comma-separated (backward-euler, bdf2, midpoint)
+    /// Projective: schemes to run, comma-separated (backward-euler, bdf2, midpoint, tr-bdf2)
     #[arg(long, value_delimiter = ',', default_value = "bdf2")]
     pub scheme: Vec<String>,
     /// Projective: global solves to run, comma-separated (direct, chebyshev, multigrid; multigrid on the cloth only)

@@ -100,6 +100,8 @@ pub enum Scheme {
     Bdf2,
     /// Implicit midpoint: second order, symplectic, no numerical damping.
     Midpoint,
+    /// TR-BDF2: a trapezoidal stage, then BDF2; two solves a step, a fifth of BDF2's error.
+    TrBdf2,
 }
 
 impl From<Scheme> for hooke::Scheme {
@@ -108,6 +110,7 @@ impl From<Scheme> for hooke::Scheme {
             Scheme::BackwardEuler => hooke::Scheme::BackwardEuler,
             Scheme::Bdf2 => hooke::Scheme::Bdf2,
             Scheme::Midpoint => hooke::Scheme::Midpoint,
+            Scheme::TrBdf2 => hooke::Scheme::TrBdf2,
         }
     }
 }
@@ -118,8 +121,21 @@ impl From<hooke::Scheme> for Scheme {
             hooke::Scheme::BackwardEuler => Scheme::BackwardEuler,
             hooke::Scheme::Bdf2 => Scheme::Bdf2,
             hooke::Scheme::Midpoint => Scheme::Midpoint,
+            hooke::Scheme::TrBdf2 => Scheme::TrBdf2,
         }
     }
+}
+
+/// Every projective scheme, in the pickers' order.
+#[uniffi::export]
+pub fn projective_schemes() -> Vec<Scheme> {
+    hooke::Scheme::ALL.into_iter().map(Scheme::from).collect()
+}
+
+/// The name the `hooke` command and the method table give `scheme` ("backward-euler", "tr-bdf2", ...).
+#[uniffi::export]
+pub fn scheme_name(scheme: Scheme) -> String {
+    hooke::Scheme::from(scheme).name().to_string()
 }
 
 /// How projective dynamics solves its global system (mirrors `hooke::GlobalSolve`).

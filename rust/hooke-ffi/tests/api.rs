@@ -261,7 +261,11 @@ fn projective_steps_a_display_frame_and_reports_its_iterations() {
     assert!((sim.dt() - 1.0 / 60.0).abs() < 1e-8, "{}", sim.dt());
     let r = sim.step(3).unwrap();
     assert_eq!(r.steps, 3);
-    assert_eq!((r.iterations, r.linear_iterations), (10, 0), "the default: 10 iterations, direct solve");
+    assert_eq!(
+        (r.iterations, r.linear_iterations),
+        (20, 0),
+        "the default: TR-BDF2, 10 iterations a stage, direct solve"
+    );
     // Simulated seconds per wall second over the stepping: steps x dt / (steps x total_ms).
     let expected = r.dt / (r.total_ms * 1e-3);
     assert!(r.realtime_factor > 0.0 && (r.realtime_factor / expected - 1.0).abs() < 1e-9, "{r:?}");
@@ -279,7 +283,9 @@ fn projective_steps_a_display_frame_and_reports_its_iterations() {
 
 #[test]
 fn every_scheme_and_solve_runs_where_the_scene_allows_it() {
-    for scheme in [Scheme::BackwardEuler, Scheme::Bdf2, Scheme::Midpoint] {
+    for scheme in [Scheme::BackwardEuler, Scheme::Bdf2, Scheme::Midpoint, Scheme::TrBdf2] {
+        // TR-BDF2 iterates twice a step, once a stage.
+        let stages = if scheme == Scheme::TrBdf2 { 2 } else { 1 };
         for solve in [GlobalSolve::Direct, GlobalSolve::Chebyshev, GlobalSolve::Multigrid] {
             for (model, res) in [(ModelKind::Cloth, "17x17"), (ModelKind::Sphere, "small")] {
                 let c = SceneConfig {
@@ -297,7 +303,7 @@ fn every_scheme_and_solve_runs_where_the_scene_allows_it() {
                 }
                 let sim = Simulation::new(c).unwrap_or_else(|e| panic!("{what}: {e}"));
                 let r = sim.step(2).unwrap();
-                assert!(r.steps == 2 && r.iterations == 3 && r.energy.is_finite(), "{what}: {r:?}");
+                assert!(r.steps == 2 && r.iterations == 3 * stages && r.energy.is_finite(), "{what}: {r:?}");
                 assert!(floats(&sim.positions_bytes()).iter().all(|p| p.is_finite()), "{what}");
                 let c = sim.config();
                 assert_eq!(
@@ -320,7 +326,7 @@ fn hot_swaps_to_and_from_projective_keep_the_state() {
     assert_eq!(time, sim.step(0).unwrap().sim_time);
     assert!((sim.dt() - 1.0 / 60.0).abs() < 1e-8, "auto dt is chosen again: {}", sim.dt());
     let r = sim.step(2).unwrap();
-    assert!(r.steps == 2 && r.iterations == 10 && r.sim_time > time, "{r:?}");
+    assert!(r.steps == 2 && r.iterations == 20 && r.sim_time > time, "{r:?}");
     // New settings swap at once under projective, keeping the state.
     let before = sim.positions_bytes();
     sim.set_projective(Some(Scheme::BackwardEuler), Some(GlobalSolve::Chebyshev), Some(7), Some(false)).unwrap();
@@ -343,11 +349,12 @@ fn hot_swaps_to_and_from_projective_keep_the_state() {
     assert_eq!(sim.config().integrator, Integrator::Verlet);
     assert_eq!(sim.step(1).unwrap().iterations, 0);
     sim.set_integrator(Integrator::Projective).unwrap();
-    assert_eq!(sim.step(1).unwrap().iterations, 2);
-    // Defaults (null) again: BDF2, direct, 10.
+    // The default scheme, TR-BDF2: 2 iterations in each of its two stages.
+    assert_eq!(sim.step(1).unwrap().iterations, 4);
+    // Defaults (null) again: TR-BDF2, direct, 10 a stage.
     sim.set_projective(None, None, None, None).unwrap();
     let r = sim.step(1).unwrap();
-    assert_eq!((r.iterations, r.linear_iterations), (10, 0));
+    assert_eq!((r.iterations, r.linear_iterations), (20, 0));
 }
 
 #[test]

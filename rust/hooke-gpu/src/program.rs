@@ -230,7 +230,9 @@ pub fn step(kind: IntegratorKind, dt: f32, carried: bool, radius: f64) -> Result
             ops.push(update(vec![copy(X, X1), axpy_sum(V, V, half, A0, 1.0, A), copy(A0, A)], true));
             ops
         }
-        IntegratorKind::Projective(p) if p.solve == GlobalSolve::Chebyshev => projective(p, dt, carried, radius),
+        IntegratorKind::Projective(p) if p.solve == GlobalSolve::Chebyshev && p.scheme != Scheme::TrBdf2 => {
+            projective(p, dt, carried, radius)
+        }
         // No device program: `support` says why.
         IntegratorKind::Implicit | IntegratorKind::Projective(_) => {
             return Err(match crate::support::check(kind, crate::DeviceBackend::Gpu) {
@@ -340,7 +342,7 @@ mod tests {
 
     /// The chebyshev projective kinds: every scheme, a few iteration counts.
     fn chebyshev_kinds() -> impl Iterator<Item = IntegratorKind> {
-        Scheme::ALL.into_iter().flat_map(|scheme| {
+        Scheme::ALL.into_iter().filter(|&s| s != Scheme::TrBdf2).flat_map(|scheme| {
             [1, 2, 3, 7].into_iter().map(move |iterations| {
                 IntegratorKind::Projective(ProjectiveSettings {
                     scheme,
@@ -389,7 +391,11 @@ mod tests {
     #[test]
     fn factorising_projective_solves_are_unsupported_naming_the_pair() {
         for solve in [GlobalSolve::Direct, GlobalSolve::Multigrid] {
-            let kind = IntegratorKind::Projective(ProjectiveSettings { solve, ..ProjectiveSettings::DEFAULT });
+            let kind = IntegratorKind::Projective(ProjectiveSettings {
+                solve,
+                scheme: Scheme::Bdf2,
+                ..ProjectiveSettings::DEFAULT
+            });
             let err = step(kind, 1e-3, true, 0.5).unwrap_err();
             assert!(matches!(err, GpuError::Unsupported { integrator, backend: "gpu", .. } if integrator == kind));
         }

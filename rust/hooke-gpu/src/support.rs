@@ -3,7 +3,7 @@
 //! device programs to it.
 
 use hooke::IntegratorKind;
-use hooke::integrator::projective::GlobalSolve;
+use hooke::integrator::projective::{GlobalSolve, Scheme};
 
 use crate::error::{GpuError, Result};
 
@@ -40,6 +40,9 @@ pub fn refusal(kind: IntegratorKind, backend: DeviceBackend) -> Option<&'static 
             "its conjugate-gradient solve needs reductions the device passes do not have; \
              use gpu-hybrid or a CPU backend",
         ),
+        (DeviceBackend::Gpu, IntegratorKind::Projective(p)) if p.scheme == Scheme::TrBdf2 => {
+            Some("the two-stage scheme has no device program; use bdf2 on the device or tr-bdf2 on a CPU backend")
+        }
         (DeviceBackend::Gpu, IntegratorKind::Projective(p)) if p.solve != GlobalSolve::Chebyshev => {
             Some("a factorisation or a grid hierarchy has no device program; use the chebyshev solve or a CPU backend")
         }
@@ -71,7 +74,13 @@ mod tests {
     fn every_kind() -> Vec<IntegratorKind> {
         let mut kinds: Vec<_> = IntegratorKind::ALL.to_vec();
         for solve in [GlobalSolve::Direct, GlobalSolve::Chebyshev, GlobalSolve::Multigrid] {
-            kinds.push(IntegratorKind::Projective(ProjectiveSettings { solve, ..ProjectiveSettings::DEFAULT }));
+            for scheme in Scheme::ALL {
+                kinds.push(IntegratorKind::Projective(ProjectiveSettings {
+                    solve,
+                    scheme,
+                    ..ProjectiveSettings::DEFAULT
+                }));
+            }
         }
         kinds
     }

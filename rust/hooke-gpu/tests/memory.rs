@@ -61,6 +61,7 @@ fn projective_allocates_what_was_planned_in_every_layout() {
     let Some(gpu) = common::gpu() else { return };
     let kind = IntegratorKind::Projective(hooke::ProjectiveSettings {
         solve: hooke::GlobalSolve::Chebyshev,
+        scheme: hooke::Scheme::Bdf2,
         ..hooke::ProjectiveSettings::DEFAULT
     });
     let tet = hooke::TetSpec::shape(hooke::hooke_mesh::Shape::Box, hooke::hooke_mesh::Resolution::Small)

@@ -349,7 +349,11 @@ fn factorising_solves_are_unsupported_naming_the_pair() {
     let Some(gpu) = common::gpu() else { return };
     let scene = common::cloth(10, 10);
     for solve in [GlobalSolve::Direct, GlobalSolve::Multigrid] {
-        let kind = IntegratorKind::Projective(ProjectiveSettings { solve, ..ProjectiveSettings::DEFAULT });
+        let kind = IntegratorKind::Projective(ProjectiveSettings {
+            solve,
+            scheme: Scheme::Bdf2,
+            ..ProjectiveSettings::DEFAULT
+        });
         let err = GpuSimulation::new(&gpu, &scene, kind, SimOptions::default()).unwrap_err();
         assert!(matches!(err, GpuError::Unsupported { integrator, backend: "gpu", .. } if integrator == kind), "{err}");
         let message = err.to_string();

@@ -148,11 +148,13 @@ fn run_to(scene: &Scene<f64>, k: IntegratorKind, dt: f64, t_end: f64) -> State<f
 }
 
 #[test]
-fn backward_euler_is_first_order_and_bdf2_second_order() {
+fn backward_euler_is_first_order_and_the_others_second_order() {
     let scene = ClothSpec::new(8, 8).build::<f64>().unwrap();
     let t_end = 0.08;
     let reference = run_to(&scene, IntegratorKind::Rk4, 2e-5, t_end);
-    for (scheme, order) in [(Scheme::BackwardEuler, 1.0), (Scheme::Bdf2, 2.0), (Scheme::Midpoint, 2.0)] {
+    for (scheme, order) in
+        [(Scheme::BackwardEuler, 1.0), (Scheme::Bdf2, 2.0), (Scheme::Midpoint, 2.0), (Scheme::TrBdf2, 2.0)]
+    {
         let dts = [2e-3, 1e-3, 5e-4];
         let errs: Vec<f64> = dts
             .iter()
@@ -260,7 +262,7 @@ fn stable_at_a_thirtieth_of_a_second_with_any_iteration_count() {
     ];
     for (name, scene, bound) in &scenes {
         for solve in [GlobalSolve::Direct, GlobalSolve::Multigrid].into_iter().filter(|s| s.supports(&scene.model)) {
-            for scheme in [Scheme::BackwardEuler, Scheme::Bdf2] {
+            for scheme in [Scheme::BackwardEuler, Scheme::Bdf2, Scheme::TrBdf2] {
                 for it in [1, 2, 5] {
                     let k = kind(scheme, solve, it);
                     let mut sim = Simulation::new(scene.clone(), k, Box::new(Cpu::serial()), Some(1.0 / 30.0)).unwrap();
@@ -275,11 +277,17 @@ fn stable_at_a_thirtieth_of_a_second_with_any_iteration_count() {
 
 #[test]
 fn a_dropped_body_lands_and_rests_on_the_floor() {
+    for scheme in [Scheme::Bdf2, Scheme::TrBdf2] {
+        lands_and_rests(scheme);
+    }
+}
+
+fn lands_and_rests(scheme: Scheme) {
     let scene =
         TetSpec::shape(hooke::hooke_mesh::Shape::Sphere, hooke::hooke_mesh::Resolution::Small).build::<f32>().unwrap();
     let mut sim = Simulation::new(
         scene.clone(),
-        kind(Scheme::Bdf2, GlobalSolve::Direct, 10),
+        kind(scheme, GlobalSolve::Direct, 10),
         Box::new(Cpu::serial()),
         Some(1.0 / 60.0),
     )
@@ -295,16 +303,19 @@ fn a_dropped_body_lands_and_rests_on_the_floor() {
         sim.run(1).unwrap();
         let s = sim.state();
         let lowest = s.pos.y.iter().copied().fold(f32::INFINITY, f32::min);
-        assert!(lowest >= 0.0, "a node is below the floor: {lowest}");
+        assert!(lowest >= 0.0, "{scheme:?}: a node is below the floor: {lowest}");
         let mean_y = s.pos.sum_f64()[1] / n;
         (lo, hi) = (lo.min(mean_y), hi.max(mean_y));
     }
-    assert!(hi < start_y - 0.4, "the sphere should have fallen 0.5 m onto the floor (mean height {hi:.3} m)");
-    assert!(hi - lo < 5e-3, "the sphere still moves: its centre of mass spans {:.1} mm", (hi - lo) * 1e3);
+    assert!(
+        hi < start_y - 0.4,
+        "{scheme:?}: the sphere should have fallen 0.5 m onto the floor (mean height {hi:.3} m)"
+    );
+    assert!(hi - lo < 5e-3, "{scheme:?}: the sphere still moves: its centre of mass spans {:.1} mm", (hi - lo) * 1e3);
     let s = sim.state();
     let rms_speed =
         (s.vel.x.iter().chain(&s.vel.y).chain(&s.vel.z).map(|v| (*v as f64).powi(2)).sum::<f64>() / n).sqrt();
-    assert!(rms_speed < 9.81 / 60.0, "RMS speed {rms_speed:.3} m/s, above the contact jitter g dt");
+    assert!(rms_speed < 9.81 / 60.0, "{scheme:?}: RMS speed {rms_speed:.3} m/s, above the contact jitter g dt");
 }
 
 #[test]

@@ -5,7 +5,7 @@
 //! bodies move.
 
 use hooke::{
-    ClothSpec, Contact, Cpu, DropSpec, IntegratorKind, Scene, Simulation, State, TetSpec, Work,
+    ClothSpec, Contact, Cpu, DropSpec, IntegratorKind, Scene, Scheme, Simulation, State, TetSpec, Work,
     hooke_mesh::{Resolution, Shape},
 };
 
@@ -48,12 +48,15 @@ fn a_cloth_without_floor_makes_no_collision_tests_and_never_integrates_its_pins(
         let w = work_of(&mut s, 50);
         assert_eq!(w.collision_tests, 0, "{}", kind.name());
         // Every force evaluation hands the 598 free nodes over, never the two pins
-        // (projective: its one update a step, plus BDF2's first-step evaluation).
+        // (projective: its one update a step, plus BDF2's first-step evaluation
+        // or TR-BDF2's evaluation every step).
         let evals = kind.evals_per_step() as u64;
+        let tr_bdf2 = matches!(kind, IntegratorKind::Projective(p) if p.scheme == Scheme::TrBdf2);
         assert!(
             w.nodes_integrated == 598 * evals
                 || (kind == IntegratorKind::Verlet && w.nodes_integrated >= 598)
-                || (kind.is_projective() && (598..=598 + 598 / 10).contains(&w.nodes_integrated)),
+                || (tr_bdf2 && w.nodes_integrated == 2 * 598)
+                || (kind.is_projective() && !tr_bdf2 && (598..=598 + 598 / 10).contains(&w.nodes_integrated)),
             "{}: {} nodes per step",
             kind.name(),
             w.nodes_integrated

@@ -78,17 +78,11 @@ extension Integrator {
 }
 
 extension Scheme {
-    /// Every scheme, in picker order.
-    public static let all: [Scheme] = [.backwardEuler, .bdf2, .midpoint]
+    /// Every scheme, in picker order (the library's list).
+    public static let all: [Scheme] = projectiveSchemes()
 
-    /// The CLI's name ("backward-euler", "bdf2", "midpoint").
-    public var name: String {
-        switch self {
-        case .backwardEuler: "backward-euler"
-        case .bdf2: "bdf2"
-        case .midpoint: "midpoint"
-        }
-    }
+    /// The CLI's name ("backward-euler", "bdf2", "midpoint", "tr-bdf2"), from the library.
+    public var name: String { schemeName(scheme: self) }
 }
 
 extension GlobalSolve {

@@ -15,7 +15,7 @@ final class ChoicesTests: XCTestCase {
     func testNamesRoundTrip() {
         XCTAssertEqual(Backend.all.map(\.name), ["serial", "threads", "paper-mutex", "gpu", "gpu-hybrid"])
         XCTAssertEqual(Integrator.all.map(\.name), ["euler", "midpoint", "rk4", "verlet", "implicit", "projective"])
-        XCTAssertEqual(Scheme.all.map(\.name), ["backward-euler", "bdf2", "midpoint"])
+        XCTAssertEqual(Scheme.all.map(\.name), ["backward-euler", "bdf2", "midpoint", "tr-bdf2"])
         XCTAssertEqual(GlobalSolve.all(for: .cloth).map(\.name), ["direct", "chebyshev", "multigrid"])
         XCTAssertEqual(GlobalSolve.all(for: .sphere).map(\.name), ["direct", "chebyshev"])
         XCTAssertEqual(MethodGoal.all.map(\.label), ["Accurate", "Real time"])

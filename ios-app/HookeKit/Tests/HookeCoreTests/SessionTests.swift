@@ -305,7 +305,7 @@ final class SessionTests: XCTestCase {
         var snap = tick(s)
         let r = try XCTUnwrap(snap.lastReport)
         XCTAssertEqual(r.steps, 1)
-        XCTAssertEqual(r.iterations, 10)
+        XCTAssertEqual(r.iterations, 20) // the default TR-BDF2: 10 in each of its two stages
         XCTAssertTrue(r.realtimeFactor > 0, "\(r)")
         let factor = try XCTUnwrap(snap.statistics.realtimeFactor)
         XCTAssertEqual(factor, r.realtimeFactor, accuracy: 1e-9 * factor, "one frame: the report's own factor")

@@ -110,6 +110,8 @@ impl IntegratorKind {
             IntegratorKind::Euler | IntegratorKind::Verlet | IntegratorKind::Implicit => 1,
             IntegratorKind::Midpoint => 2,
             IntegratorKind::Rk4 => 4,
+            // TR-BDF2: two stages, and the force at x₀ for its trapezoid.
+            IntegratorKind::Projective(p) if p.scheme == Scheme::TrBdf2 => 2 * p.iterations + 1,
             IntegratorKind::Projective(p) => p.iterations,
         }
     }
@@ -182,6 +184,11 @@ impl<'a, T: Real> Finish<'a, T> {
             floor: model.floor,
             surface: model.surface_nodes.as_deref(),
         }
+    }
+
+    /// Floor contact alone, for an intermediate stage (drag acts once a step).
+    pub fn contact_only(model: &'a Model<T>) -> Self {
+        Self { drag_factor: None, floor: model.floor, surface: model.surface_nodes.as_deref() }
     }
 
     /// Applies drag and floor contact to the new positions and velocities of

@@ -117,16 +117,25 @@ pub fn step_matrix_rates(kind: IntegratorKind, h: f64, w2: f64, mu: f64) -> [[f6
             IntegratorKind::Projective(p) => {
                 // Converged: x₁ = x̂ + β v₁, v₁ = v̂ − β (w2 x₁ + mu v₁), from a
                 // fresh state (BDF2's history extrapolated with a₀, as the integrator does).
+                use crate::integrator::Scheme;
                 let beta = p.scheme.beta_over_h() * h;
-                let a0 = acc(x, v);
-                let (xh, vh) = match p.scheme {
-                    crate::integrator::Scheme::BackwardEuler | crate::integrator::Scheme::Midpoint => (x, v),
-                    crate::integrator::Scheme::Bdf2 => (x + h * (v - 0.5 * h * a0) / 3.0, v + h * a0 / 3.0),
+                let solve = |xh: f64, vh: f64| {
+                    let v1 = (vh - beta * w2 * xh) / (1.0 + beta * mu + beta * beta * w2);
+                    (xh + beta * v1, v1)
                 };
-                let v1 = (vh - beta * w2 * xh) / (1.0 + beta * mu + beta * beta * w2);
+                let a0 = acc(x, v);
                 match p.scheme {
-                    crate::integrator::Scheme::Midpoint => (2.0 * (xh + beta * v1) - x, 2.0 * v1 - v),
-                    _ => (xh + beta * v1, v1),
+                    Scheme::BackwardEuler => solve(x, v),
+                    Scheme::Bdf2 => solve(x + h * (v - 0.5 * h * a0) / 3.0, v + h * a0 / 3.0),
+                    Scheme::Midpoint => {
+                        let (z, vz) = solve(x, v);
+                        (2.0 * z - x, 2.0 * vz - v)
+                    }
+                    Scheme::TrBdf2 => {
+                        let (xg, vg) = solve(x + beta * v, v + beta * a0);
+                        let (c1, c0) = crate::integrator::projective::tr_bdf2_weights();
+                        solve(c1 * xg - c0 * x, c1 * vg - c0 * v)
+                    }
                 }
             }
         }

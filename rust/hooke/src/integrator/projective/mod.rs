@@ -10,6 +10,10 @@
 //! over `x` and the spring directions `|d_s| = L_s`, then `v₁ = (x₁ − x̂)/β`:
 //! - backward Euler: `β = h`, `x̂ = x₀`, `v̂ = v₀`;
 //! - BDF2: `β = 2h/3`, `x̂ = (4x₀ − x₋₁)/3`, `v̂ = (4v₀ − v₋₁)/3`;
+//! - TR-BDF2, two such minimisations with `β = (1 − 1/√2) h`: the trapezoid
+//!   to `t + γh` (`x̂ = x₀ + β v₀`, `v̂ = v₀ + β a₀`, so half the force acts
+//!   at `x₀`), then BDF2 over `x₀, x_γ, x₁` (`x̂ = c₁ x_γ − c₀ x₀`, likewise
+//!   `v̂`); one step, no history;
 //!
 //! with the inertial target `y = x̂ + β v̂ + β² g`. The local step sets each
 //! `d_s` to the spring's current direction at rest length; the global step
@@ -69,16 +73,32 @@ pub enum Scheme {
     /// Implicit midpoint: second order and symplectic, no numerical damping;
     /// a backward-Euler half step to the midpoint `z`, then `x₁ = 2z − x₀`.
     Midpoint,
+    /// TR-BDF2 (Bank et al. 1985): a trapezoidal stage to `t + γh`, then
+    /// BDF2 over `x₀, x_γ, x₁`; with `γ = 2 − √2` both stages have the same
+    /// `β`, so they share one matrix. Two solves a step, no history, and a
+    /// local error about a fifth of BDF2's at the same step.
+    TrBdf2,
+}
+
+/// TR-BDF2's `γ = 2 − √2` and its second stage's weights of `x_γ` and `x₀`.
+const TR_BDF2_GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
+const TR_BDF2_C1: f64 = 1.0 / (TR_BDF2_GAMMA * (2.0 - TR_BDF2_GAMMA));
+const TR_BDF2_C0: f64 = (1.0 - TR_BDF2_GAMMA) * (1.0 - TR_BDF2_GAMMA) / (TR_BDF2_GAMMA * (2.0 - TR_BDF2_GAMMA));
+
+/// TR-BDF2's second-stage weights `(c₁, c₀)`: `x̂ = c₁ x_γ − c₀ x₀`.
+pub fn tr_bdf2_weights() -> (f64, f64) {
+    (TR_BDF2_C1, TR_BDF2_C0)
 }
 
 impl Scheme {
-    pub const ALL: [Scheme; 3] = [Scheme::BackwardEuler, Scheme::Bdf2, Scheme::Midpoint];
+    pub const ALL: [Scheme; 4] = [Scheme::BackwardEuler, Scheme::Bdf2, Scheme::Midpoint, Scheme::TrBdf2];
 
     pub fn name(self) -> &'static str {
         match self {
             Scheme::BackwardEuler => "backward-euler",
             Scheme::Bdf2 => "bdf2",
             Scheme::Midpoint => "midpoint",
+            Scheme::TrBdf2 => "tr-bdf2",
         }
     }
 
@@ -90,7 +110,7 @@ impl Scheme {
     pub fn order(self) -> u32 {
         match self {
             Scheme::BackwardEuler => 1,
-            Scheme::Bdf2 | Scheme::Midpoint => 2,
+            Scheme::Bdf2 | Scheme::Midpoint | Scheme::TrBdf2 => 2,
         }
     }
 
@@ -100,6 +120,7 @@ impl Scheme {
             Scheme::BackwardEuler => 1.0,
             Scheme::Bdf2 => 2.0 / 3.0,
             Scheme::Midpoint => 0.5,
+            Scheme::TrBdf2 => TR_BDF2_GAMMA / 2.0,
         }
     }
 }
@@ -149,9 +170,10 @@ pub struct ProjectiveSettings {
 }
 
 impl ProjectiveSettings {
-    /// BDF2 with a direct solve, 10 Anderson-accelerated iterations a step.
+    /// TR-BDF2 with a direct solve, 10 Anderson-accelerated iterations a stage
+    /// (the one-second study's most accurate scheme for its cost).
     pub const DEFAULT: ProjectiveSettings =
-        ProjectiveSettings { scheme: Scheme::Bdf2, solve: GlobalSolve::Direct, iterations: 10, anderson: true };
+        ProjectiveSettings { scheme: Scheme::TrBdf2, solve: GlobalSolve::Direct, iterations: 10, anderson: true };
 }
 
 impl Default for ProjectiveSettings {
@@ -323,151 +345,14 @@ impl<T: Real> Projective<T> {
         });
         inertia + op.spring_energy(model, x) + damping
     }
-}
 
-/// Spring lists: each active spring's term at `x` into `out` (see [`Operator::spring_pass`]).
-fn spring_pass<T: Real>(
-    op: &Operator<T>,
-    backend: &mut dyn Backend<T>,
-    active: &ActiveSet,
-    x: &Vec3s<T>,
-    xhat: &Vec3s<T>,
-    out: &mut Vec3s<T>,
-) {
-    if op.list_springs() == 0 {
-        return;
-    }
-    fit(&mut [out], op.list_springs());
-    let to = Out::new(out);
-    backend.pass(active.springs(), &|blk: &mut Block| {
-        let r = blk.range();
-        let [t] = blk.split([&to]);
-        let n = op.spring_pass(r, x, xhat, t);
-        blk.add_work(n, 0);
-    });
-}
-
-/// The global residual `r = M (y − x) + β C x̂ + Σ_j [(w − β²kL/|e|) e + dashpot correction]`
-/// at the nodes of `block` into `out` (the right-hand side minus `A x`);
-/// returns the spring terms evaluated.
-#[allow(clippy::too_many_arguments)]
-fn residual<T: Real>(
-    op: &Operator<T>,
-    block: std::ops::Range<usize>,
-    x: &Vec3s<T>,
-    xhat: &Vec3s<T>,
-    y: &Vec3s<T>,
-    dc: Option<&Vec3s<T>>,
-    springs: Option<&Vec3s<T>>,
-    out: [&mut [T]; 3],
-) -> u64 {
-    let [ox, oy, oz] = out;
-    let terms = op.gather_projected(block.clone(), x, xhat, springs, [&mut *ox, &mut *oy, &mut *oz]);
-    let m = &op.mass[block.clone()];
-    for (c, oc) in [ox, oy, oz].into_iter().enumerate() {
-        let (xc, yc) = (&super::comp(x, c)[block.clone()], &super::comp(y, c)[block.clone()]);
-        for j in 0..oc.len() {
-            oc[j] += m[j] * (yc[j] - xc[j]);
-        }
-        if let Some(dc) = dc {
-            let dcc = &super::comp(dc, c)[block.clone()];
-            for j in 0..oc.len() {
-                oc[j] += dcc[j];
-            }
-        }
-    }
-    terms
-}
-
-impl<T: Real> Integrator<T> for Projective<T> {
-    fn kind(&self) -> IntegratorKind {
-        IntegratorKind::Projective(self.settings)
-    }
-
-    fn solver_stats(&self) -> Option<SolverStats> {
-        Some(self.stats)
-    }
-
-    fn step(
-        &mut self,
-        model: &Model<T>,
-        active: &ActiveSet,
-        backend: &mut dyn Backend<T>,
-        s_in: &State<T>,
-        s_out: &mut State<T>,
-        dt: T,
-    ) {
-        let n = s_in.node_count();
-        s_out.match_shape(s_in);
-        let h = dt.to_f64();
-        let scheme = self.settings.scheme;
-        let beta = scheme.beta_over_h() * h;
-        self.prepare(model, beta);
-        let key = (s_in.step, s_in.time.to_bits(), model.version, h.to_bits());
-        let bdf2 = scheme == Scheme::Bdf2;
-        let history = bdf2 && s_in.accel_valid && self.history.next == Some(key) && self.history.x.len() == n;
-        fit(&mut [&mut self.xhat, &mut self.y, &mut self.g, &mut self.history.x, &mut self.history.v], n);
-        for it in &mut self.iter {
-            fit(&mut [it], n);
-            active.hold_fixed(&s_in.pos, it);
-        }
-        active.hold_fixed(&s_in.pos, &mut self.xhat);
+    /// Runs the local/global iterations from `iter[1]` towards the minimum of
+    /// the objective of the current `x̂` and `y`, leaving the last iterate in
+    /// `iter[1]`; returns the linear iterations made.
+    fn iterate(&mut self, model: &Model<T>, active: &ActiveSet, backend: &mut dyn Backend<T>) -> u64 {
+        let n = self.xhat.len();
         let tracing = self.trace.is_some();
-        self.awake.clear();
-        for (b, body) in model.bodies.iter().enumerate() {
-            if active.nodes_within(body.nodes.clone()).next().is_some() {
-                self.awake.push(b);
-            }
-        }
         let op = self.op.as_ref().expect("prepared");
-        let (bt, b2) = (T::from_f64(beta), T::from_f64(beta * beta));
-        let ht = dt;
-        let g = model.gravity;
-
-        // 0. A BDF2 restart extrapolates its history with the accelerations at x₀.
-        if bdf2 && !history {
-            fit(&mut [&mut self.a0], n);
-            let ao = Out::new(&mut self.a0);
-            backend.eval(model, active, &s_in.pos, &s_in.vel, &|b, a| {
-                let [o] = b.split([&ao]);
-                for c in 0..3 {
-                    o[c].copy_from_slice(a[c]);
-                }
-            });
-        }
-        let a0 = &self.a0;
-
-        // 1. x̂, the target y and the first iterate x⁰ = y.
-        {
-            let (hx, hv) = (&self.history.x, &self.history.v);
-            let (xo, bo, io) = (Out::new(&mut self.xhat), Out::new(&mut self.y), Out::new(&mut self.iter[1]));
-            let (third, four_thirds, half) = (T::from_f64(1.0 / 3.0), T::from_f64(4.0 / 3.0), T::from_f64(0.5));
-            backend.pass(active.nodes(), &|blk: &mut Block| {
-                let r = blk.range();
-                let [xh, b, x0] = blk.split([&xo, &bo, &io]);
-                let (x, v) = (s_in.pos.range(r.clone()), s_in.vel.range(r.clone()));
-                for c in 0..3 {
-                    for k in 0..r.len() {
-                        let i = r.start + k;
-                        let (xc, vc) = (x[c][k], v[c][k]);
-                        let (xhat, vhat) = if !bdf2 {
-                            (xc, vc)
-                        } else if history {
-                            let (xp, vp) = (super::comp(hx, c)[i], super::comp(hv, c)[i]);
-                            (four_thirds * xc - third * xp, four_thirds * vc - third * vp)
-                        } else {
-                            // x₋₁ = x₀ − h v₀ + ½h² a₀, v₋₁ = v₀ − h a₀.
-                            let ac = super::comp(a0, c)[i];
-                            (xc + third * ht * (vc - half * ht * ac), vc + third * ht * ac)
-                        };
-                        let y = xhat + bt * vhat + b2 * g[c];
-                        xh[c][k] = xhat;
-                        x0[c][k] = y;
-                        b[c][k] = y;
-                    }
-                }
-            });
-        }
         // 1b. β C x̂ (needs x̂ complete at neighbours).
         if op.damped {
             fit(&mut [&mut self.dc], n);
@@ -604,6 +489,201 @@ impl<T: Real> Integrator<T> for Projective<T> {
             }
         }
 
+        linear
+    }
+}
+
+/// Spring lists: each active spring's term at `x` into `out` (see [`Operator::spring_pass`]).
+fn spring_pass<T: Real>(
+    op: &Operator<T>,
+    backend: &mut dyn Backend<T>,
+    active: &ActiveSet,
+    x: &Vec3s<T>,
+    xhat: &Vec3s<T>,
+    out: &mut Vec3s<T>,
+) {
+    if op.list_springs() == 0 {
+        return;
+    }
+    fit(&mut [out], op.list_springs());
+    let to = Out::new(out);
+    backend.pass(active.springs(), &|blk: &mut Block| {
+        let r = blk.range();
+        let [t] = blk.split([&to]);
+        let n = op.spring_pass(r, x, xhat, t);
+        blk.add_work(n, 0);
+    });
+}
+
+/// The global residual `r = M (y − x) + β C x̂ + Σ_j [(w − β²kL/|e|) e + dashpot correction]`
+/// at the nodes of `block` into `out` (the right-hand side minus `A x`);
+/// returns the spring terms evaluated.
+#[allow(clippy::too_many_arguments)]
+fn residual<T: Real>(
+    op: &Operator<T>,
+    block: std::ops::Range<usize>,
+    x: &Vec3s<T>,
+    xhat: &Vec3s<T>,
+    y: &Vec3s<T>,
+    dc: Option<&Vec3s<T>>,
+    springs: Option<&Vec3s<T>>,
+    out: [&mut [T]; 3],
+) -> u64 {
+    let [ox, oy, oz] = out;
+    let terms = op.gather_projected(block.clone(), x, xhat, springs, [&mut *ox, &mut *oy, &mut *oz]);
+    let m = &op.mass[block.clone()];
+    for (c, oc) in [ox, oy, oz].into_iter().enumerate() {
+        let (xc, yc) = (&super::comp(x, c)[block.clone()], &super::comp(y, c)[block.clone()]);
+        for j in 0..oc.len() {
+            oc[j] += m[j] * (yc[j] - xc[j]);
+        }
+        if let Some(dc) = dc {
+            let dcc = &super::comp(dc, c)[block.clone()];
+            for j in 0..oc.len() {
+                oc[j] += dcc[j];
+            }
+        }
+    }
+    terms
+}
+
+impl<T: Real> Integrator<T> for Projective<T> {
+    fn kind(&self) -> IntegratorKind {
+        IntegratorKind::Projective(self.settings)
+    }
+
+    fn solver_stats(&self) -> Option<SolverStats> {
+        Some(self.stats)
+    }
+
+    fn step(
+        &mut self,
+        model: &Model<T>,
+        active: &ActiveSet,
+        backend: &mut dyn Backend<T>,
+        s_in: &State<T>,
+        s_out: &mut State<T>,
+        dt: T,
+    ) {
+        let n = s_in.node_count();
+        s_out.match_shape(s_in);
+        let h = dt.to_f64();
+        let scheme = self.settings.scheme;
+        let beta = scheme.beta_over_h() * h;
+        self.prepare(model, beta);
+        let key = (s_in.step, s_in.time.to_bits(), model.version, h.to_bits());
+        let bdf2 = scheme == Scheme::Bdf2;
+        let history = bdf2 && s_in.accel_valid && self.history.next == Some(key) && self.history.x.len() == n;
+        fit(&mut [&mut self.xhat, &mut self.y, &mut self.g, &mut self.history.x, &mut self.history.v], n);
+        for it in &mut self.iter {
+            fit(&mut [it], n);
+            active.hold_fixed(&s_in.pos, it);
+        }
+        active.hold_fixed(&s_in.pos, &mut self.xhat);
+        self.awake.clear();
+        for (b, body) in model.bodies.iter().enumerate() {
+            if active.nodes_within(body.nodes.clone()).next().is_some() {
+                self.awake.push(b);
+            }
+        }
+        let (bt, b2) = (T::from_f64(beta), T::from_f64(beta * beta));
+        let ht = dt;
+        let g = model.gravity;
+        let tr_bdf2 = scheme == Scheme::TrBdf2;
+
+        // 0. A BDF2 restart extrapolates its history with the accelerations
+        //    at x₀; TR-BDF2's trapezoidal stage needs them every step.
+        if (bdf2 && !history) || tr_bdf2 {
+            fit(&mut [&mut self.a0], n);
+            let ao = Out::new(&mut self.a0);
+            backend.eval(model, active, &s_in.pos, &s_in.vel, &|b, a| {
+                let [o] = b.split([&ao]);
+                for c in 0..3 {
+                    o[c].copy_from_slice(a[c]);
+                }
+            });
+        }
+        let a0 = &self.a0;
+
+        // 1. x̂, the target y and the first iterate x⁰ = y.
+        {
+            let (hx, hv) = (&self.history.x, &self.history.v);
+            let (xo, bo, io) = (Out::new(&mut self.xhat), Out::new(&mut self.y), Out::new(&mut self.iter[1]));
+            let (third, four_thirds, half) = (T::from_f64(1.0 / 3.0), T::from_f64(4.0 / 3.0), T::from_f64(0.5));
+            backend.pass(active.nodes(), &|blk: &mut Block| {
+                let r = blk.range();
+                let [xh, b, x0] = blk.split([&xo, &bo, &io]);
+                let (x, v) = (s_in.pos.range(r.clone()), s_in.vel.range(r.clone()));
+                for c in 0..3 {
+                    for k in 0..r.len() {
+                        let i = r.start + k;
+                        let (xc, vc) = (x[c][k], v[c][k]);
+                        let (xhat, vhat) = if tr_bdf2 {
+                            // The trapezoid: half the force at x₀, half at x_γ.
+                            (xc + bt * vc, vc + bt * super::comp(a0, c)[i])
+                        } else if !bdf2 {
+                            (xc, vc)
+                        } else if history {
+                            let (xp, vp) = (super::comp(hx, c)[i], super::comp(hv, c)[i]);
+                            (four_thirds * xc - third * xp, four_thirds * vc - third * vp)
+                        } else {
+                            // x₋₁ = x₀ − h v₀ + ½h² a₀, v₋₁ = v₀ − h a₀.
+                            let ac = super::comp(a0, c)[i];
+                            (xc + third * ht * (vc - half * ht * ac), vc + third * ht * ac)
+                        };
+                        let y = xhat + bt * vhat + b2 * g[c];
+                        xh[c][k] = xhat;
+                        // The trapezoid starts from free flight: y holds the
+                        // explicit half of the stiff forces, a poor first guess.
+                        x0[c][k] = if tr_bdf2 { xhat + bt * (vc + bt * g[c]) } else { y };
+                        b[c][k] = y;
+                    }
+                }
+            });
+        }
+        let mut linear = self.iterate(model, active, backend);
+        let mut iterations = self.settings.iterations as u64;
+
+        // 1c. TR-BDF2's second stage: BDF2 over x₀, x_γ and x₁, with the same β.
+        //     The floor acts on x_γ too, so resting nodes do not sink for a whole step.
+        if tr_bdf2 {
+            let (c1, c0) = (T::from_f64(TR_BDF2_C1), T::from_f64(TR_BDF2_C0));
+            let inv_beta = T::from_f64(1.0 / beta);
+            let contact = Finish::contact_only(model);
+            let (go, xo, bo, io) =
+                (Out::new(&mut self.iter[1]), Out::new(&mut self.xhat), Out::new(&mut self.y), Out::new(&mut self.g));
+            backend.pass(active.nodes(), &|blk: &mut Block| {
+                let r = blk.range();
+                let [mut xg, mut xh, b, x1] = blk.split([&go, &xo, &bo, &io]);
+                // v_γ = (x_γ − x̂)/β into x̂'s place, then contact on (x_γ, v_γ).
+                for c in 0..3 {
+                    for k in 0..r.len() {
+                        xh[c][k] = (xg[c][k] - xh[c][k]) * inv_beta;
+                    }
+                }
+                let tests = {
+                    let [gx, gy, gz] = &mut xg;
+                    let [vx, vy, vz] = &mut xh;
+                    contact.apply(r.clone(), [&mut **gx, &mut **gy, &mut **gz], [&mut **vx, &mut **vy, &mut **vz])
+                };
+                let (x, v) = (s_in.pos.range(r.clone()), s_in.vel.range(r.clone()));
+                for c in 0..3 {
+                    for k in 0..r.len() {
+                        let (xhat, vhat) = (c1 * xg[c][k] - c0 * x[c][k], c1 * xh[c][k] - c0 * v[c][k]);
+                        let y = xhat + bt * vhat + b2 * g[c];
+                        xh[c][k] = xhat;
+                        b[c][k] = y;
+                        x1[c][k] = y;
+                    }
+                }
+                blk.add_contact_tests(tests);
+            });
+            std::mem::swap(&mut self.g, &mut self.iter[1]);
+            active.hold_fixed(&s_in.pos, &mut self.iter[1]);
+            linear += self.iterate(model, active, backend);
+            iterations *= 2;
+        }
+
         // 3. v₁ = (x₁ − x̂)/β, the shared finish, and the next step's history.
         let fin = Finish::new(model, dt);
         let inv_beta = T::from_f64(1.0 / beta);
@@ -661,7 +741,7 @@ impl<T: Real> Integrator<T> for Projective<T> {
             s_out.accel_valid = true;
             self.history.next = Some((s_out.step, s_out.time.to_bits(), model.version, h.to_bits()));
         }
-        self.stats.iterations = iterations as u64;
+        self.stats.iterations = iterations;
         self.stats.linear_iterations = linear;
     }
 }

@@ -10,6 +10,8 @@ import dev.hooke.SceneConfig
 import dev.hooke.Scheme
 import dev.hooke.Simulation
 import dev.hooke.availableBackends
+import dev.hooke.projectiveSchemes
+import dev.hooke.schemeName
 
 /** What the pickers offer, named as the `hooke` command spells them. */
 object Catalog {
@@ -17,7 +19,7 @@ object Catalog {
     val integrators: List<Integrator> = Integrator.entries
     val backends: List<Backend> = Backend.entries
     val goals: List<MethodGoal> = MethodGoal.entries
-    val schemes: List<Scheme> = Scheme.entries
+    val schemes: List<Scheme> = projectiveSchemes()
 
     /** Local/global iterations per projective step offered by the picker. */
     val iterations: List<UInt> = listOf(1u, 2u, 5u, 10u, 20u, 50u)
@@ -45,7 +47,7 @@ object Catalog {
 
     fun name(backend: Backend): String = backend.name.lowercase().replace('_', '-')
 
-    fun name(scheme: Scheme): String = scheme.name.lowercase().replace('_', '-')
+    fun name(scheme: Scheme): String = schemeName(scheme)
 
     fun name(solve: GlobalSolve): String = solve.name.lowercase()
 

@@ -37,6 +37,10 @@ class PaperTablesTest {
         assertFailsWith<IllegalArgumentException> { t.ms("50x50", Integrator.EULER, "cpu") }
     }
 
+    @Test fun theSchemePickerNamesComeFromTheLibrary() {
+        assertEquals(listOf("backward-euler", "bdf2", "midpoint", "tr-bdf2"), Catalog.schemes.map(Catalog::name))
+    }
+
     @Test fun ourBackendsMeetThePapersColumns() {
         assertEquals(listOf(Backend.SERIAL, Backend.THREADS, Backend.GPU), PaperTableId.TABLE1.backends)
         assertEquals(listOf(Backend.SERIAL, Backend.THREADS, Backend.GPU_HYBRID), PaperTableId.TABLE3.backends)

@@ -268,7 +268,7 @@ class SimulationSessionTest {
             assertEquals(1.0 / 60, s.state.scene!!.dt, 1e-8) // auto dt: one display frame
             s.start()
             val r = s.steppingFrame()
-            assertEquals(10u, r.iterations)
+            assertEquals(20u, r.iterations) // the default TR-BDF2: 10 in each of its two stages
             assertTrue("$r", r.realtimeFactor > 0)
             val t = s.state.timing!!
             assertTrue("$t", t.realtimeFactor > 0 && t.realtimeFactor.isFinite())
