@@ -69,10 +69,13 @@ pub const FRAME_DT: f64 = 1.0 / 60.0;
 /// Simulated time each large-step row runs, s.
 const LARGE_STEP_SECONDS: f64 = 1.0;
 
-/// Local/global iterations per step of the large-step rows.
-const LARGE_STEP_ITERATIONS: [u32; 2] = [3, 10];
+/// The schemes and local/global iterations (a stage, for TR-BDF2) of the
+/// large-step rows: the cheapest stable step, the real-time one, and the
+/// accurate one.
+const LARGE_STEPS: [(Scheme, u32); 4] =
+    [(Scheme::Bdf2, 1), (Scheme::Bdf2, 3), (Scheme::TrBdf2, 3), (Scheme::TrBdf2, 10)];
 
-/// A large-step row: `projective` (BDF2) at [`FRAME_DT`] on `threads`.
+/// A large-step row: `projective` at [`FRAME_DT`] on `threads`.
 #[derive(Serialize)]
 pub struct LargeStepRow {
     pub table: u32,
@@ -93,9 +96,9 @@ pub struct LargeStepRow {
 }
 
 /// The scene's projective solve: the cloth's multigrid, the bodies' direct factors.
-fn large_step_settings(scene: &str, iterations: u32) -> ProjectiveSettings {
+fn large_step_settings(scene: &str, scheme: Scheme, iterations: u32) -> ProjectiveSettings {
     let solve = if scene == "cloth" { GlobalSolve::Multigrid } else { GlobalSolve::Direct };
-    ProjectiveSettings { scheme: Scheme::Bdf2, solve, iterations, anderson: true }
+    ProjectiveSettings { scheme, solve, iterations, anderson: true }
 }
 
 fn large_step_row(
@@ -183,7 +186,7 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
     let ints = [IntegratorKind::Euler, IntegratorKind::Midpoint, IntegratorKind::Rk4];
     let picked: Vec<usize> =
         (0..sizes.len()).filter(|i| wanted.as_ref().is_none_or(|w| w.contains(&sizes[*i]))).collect();
-    let cells = (picked.len() * (ints.len() * backends.len() + LARGE_STEP_ITERATIONS.len())) as u64;
+    let cells = (picked.len() * (ints.len() * backends.len() + LARGE_STEPS.len())) as u64;
     let overall = progress(cells, args.json, format!("paper table {}", args.table));
     let mut rows = Vec::new();
     let mut large = Vec::new();
@@ -237,9 +240,9 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
                 real_time_factor: rt.factor,
             });
         }
-        for iterations in LARGE_STEP_ITERATIONS {
-            let settings = large_step_settings(scene, iterations);
-            overall.set_message(format!("{} projective x{iterations} at 1/60 s", sizes[i]));
+        for (scheme, iterations) in LARGE_STEPS {
+            let settings = large_step_settings(scene, scheme, iterations);
+            overall.set_message(format!("{} projective {} x{iterations} at 1/60 s", sizes[i], scheme.name()));
             large.push(large_step_row(args.table, &sizes[i], &base, settings, threads)?);
             overall.inc(1);
         }
@@ -260,19 +263,19 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
 }
 
 fn print_large_steps(rows: &[LargeStepRow]) {
-    println!("### Large steps: projective (BDF2) at dt = 1/60 s, threads\n");
+    println!("### Large steps: projective at dt = 1/60 s, threads\n");
     println!(
         "Each run is the scene's first simulated second, timed whole (the factorisation included); \
          errors at t = 1 s against a converged reference are in the README's one-second studies.\n"
     );
-    println!("| size | nodes | global solve | iterations | ms per step | real time × |");
-    println!("|---|---:|---|---:|---:|---:|");
+    println!("| size | nodes | scheme | global solve | iterations | ms per step | real time × |");
+    println!("|---|---:|---|---|---:|---:|---:|");
     for r in rows {
         let (ms, rt) = match (r.ms, r.realtime_factor) {
             (Some(ms), Some(rt)) => (fmt_ms(Some(ms)), format!("{rt:.2}")),
             _ => ("unstable".into(), "–".into()),
         };
-        println!("| {} | {} | {} | {} | {ms} | {rt} |", r.size, r.nodes, r.global_solve, r.iterations);
+        println!("| {} | {} | {} | {} | {} | {ms} | {rt} |", r.size, r.nodes, r.scheme, r.global_solve, r.iterations);
     }
     println!();
 }

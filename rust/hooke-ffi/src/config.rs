@@ -68,13 +68,18 @@ impl Integrator {
 
     /// The name the `hooke` command and the method table use.
     pub fn name(self) -> &'static str {
+        self.kind(ProjectiveSettings::DEFAULT).name()
+    }
+
+    /// A label for pickers and tables.
+    pub fn label(self) -> &'static str {
         match self {
-            Integrator::Euler => "euler",
+            Integrator::Euler => "semi-implicit Euler",
             Integrator::Midpoint => "midpoint",
-            Integrator::Rk4 => "rk4",
-            Integrator::Verlet => "verlet",
-            Integrator::Implicit => "implicit",
-            Integrator::Projective => "projective",
+            Integrator::Rk4 => "RK4",
+            Integrator::Verlet => "velocity Verlet",
+            Integrator::Implicit => "implicit Euler",
+            Integrator::Projective => "projective dynamics",
         }
     }
 
@@ -124,6 +129,24 @@ impl From<hooke::Scheme> for Scheme {
             hooke::Scheme::TrBdf2 => Scheme::TrBdf2,
         }
     }
+}
+
+/// Every integrator, in the pickers' order.
+#[uniffi::export]
+pub fn all_integrators() -> Vec<Integrator> {
+    Integrator::ALL.to_vec()
+}
+
+/// The name the `hooke` command and the method table give `integrator` ("euler", "rk4", ...).
+#[uniffi::export]
+pub fn integrator_name(integrator: Integrator) -> String {
+    integrator.name().to_string()
+}
+
+/// A label for pickers and tables ("semi-implicit Euler", "RK4", ...).
+#[uniffi::export]
+pub fn integrator_label(integrator: Integrator) -> String {
+    integrator.label().to_string()
 }
 
 /// Every projective scheme, in the pickers' order.

@@ -44,32 +44,14 @@ extension ModelKind {
 }
 
 extension Integrator {
-    /// Every integrator, in picker order.
-    public static let all: [Integrator] = [.euler, .midpoint, .rk4, .verlet, .implicit, .projective]
+    /// Every integrator, in picker order (the library's list).
+    public static let all: [Integrator] = allIntegrators()
 
-    /// The CLI's name ("euler" is semi-implicit Euler).
-    public var name: String {
-        switch self {
-        case .euler: "euler"
-        case .midpoint: "midpoint"
-        case .rk4: "rk4"
-        case .verlet: "verlet"
-        case .implicit: "implicit"
-        case .projective: "projective"
-        }
-    }
+    /// The CLI's name ("euler" is semi-implicit Euler), from the library.
+    public var name: String { integratorName(integrator: self) }
 
-    /// A label for pickers and tables.
-    public var label: String {
-        switch self {
-        case .euler: "semi-implicit Euler"
-        case .midpoint: "midpoint"
-        case .rk4: "RK4"
-        case .verlet: "velocity Verlet"
-        case .implicit: "implicit Euler"
-        case .projective: "projective dynamics"
-        }
-    }
+    /// A label for pickers and tables, from the library.
+    public var label: String { integratorLabel(integrator: self) }
 
     public init?(name: String) {
         guard let i = Integrator.all.first(where: { $0.name == name.lowercased() }) else { return nil }

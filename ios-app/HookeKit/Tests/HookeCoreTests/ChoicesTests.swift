@@ -19,6 +19,7 @@ final class ChoicesTests: XCTestCase {
         XCTAssertEqual(GlobalSolve.all(for: .cloth).map(\.name), ["direct", "chebyshev", "multigrid"])
         XCTAssertEqual(GlobalSolve.all(for: .sphere).map(\.name), ["direct", "chebyshev"])
         XCTAssertEqual(MethodGoal.all.map(\.label), ["Accurate", "Real time"])
+        XCTAssertEqual(Integrator.all.map(\.label), ["semi-implicit Euler", "midpoint", "RK4", "velocity Verlet", "implicit Euler", "projective dynamics"])
         XCTAssertEqual(ModelKind.all.map(\.name), ["cloth", "box", "sphere", "torus", "drop"])
         for b in Backend.all { XCTAssertEqual(Backend(name: b.name), b) }
         for i in Integrator.all { XCTAssertEqual(Integrator(name: i.name), i) }

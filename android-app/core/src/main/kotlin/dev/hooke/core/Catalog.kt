@@ -9,14 +9,17 @@ import dev.hooke.ModelKind
 import dev.hooke.SceneConfig
 import dev.hooke.Scheme
 import dev.hooke.Simulation
+import dev.hooke.allIntegrators
 import dev.hooke.availableBackends
+import dev.hooke.integratorLabel
+import dev.hooke.integratorName
 import dev.hooke.projectiveSchemes
 import dev.hooke.schemeName
 
 /** What the pickers offer, named as the `hooke` command spells them. */
 object Catalog {
     val models: List<ModelKind> = ModelKind.entries
-    val integrators: List<Integrator> = Integrator.entries
+    val integrators: List<Integrator> = allIntegrators()
     val backends: List<Backend> = Backend.entries
     val goals: List<MethodGoal> = MethodGoal.entries
     val schemes: List<Scheme> = projectiveSchemes()
@@ -43,7 +46,10 @@ object Catalog {
 
     fun name(model: ModelKind): String = model.name.lowercase()
 
-    fun name(integrator: Integrator): String = integrator.name.lowercase()
+    fun name(integrator: Integrator): String = integratorName(integrator)
+
+    /** A label for pickers and tables ("semi-implicit Euler", ...). */
+    fun label(integrator: Integrator): String = integratorLabel(integrator)
 
     fun name(backend: Backend): String = backend.name.lowercase().replace('_', '-')
 

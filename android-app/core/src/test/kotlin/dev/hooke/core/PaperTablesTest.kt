@@ -37,8 +37,10 @@ class PaperTablesTest {
         assertFailsWith<IllegalArgumentException> { t.ms("50x50", Integrator.EULER, "cpu") }
     }
 
-    @Test fun theSchemePickerNamesComeFromTheLibrary() {
+    @Test fun thePickersNamesComeFromTheLibrary() {
         assertEquals(listOf("backward-euler", "bdf2", "midpoint", "tr-bdf2"), Catalog.schemes.map(Catalog::name))
+        assertEquals(listOf("euler", "midpoint", "rk4", "verlet", "implicit", "projective"), Catalog.integrators.map(Catalog::name))
+        assertEquals("semi-implicit Euler", Catalog.label(Integrator.EULER))
     }
 
     @Test fun ourBackendsMeetThePapersColumns() {
