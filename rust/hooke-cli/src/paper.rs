@@ -70,10 +70,9 @@ pub const FRAME_DT: f64 = 1.0 / 60.0;
 const LARGE_STEP_SECONDS: f64 = 1.0;
 
 /// The schemes and local/global iterations (a stage, for TR-BDF2) of the
-/// large-step rows: the cheapest stable step, the real-time one, and the
-/// accurate one.
-const LARGE_STEPS: [(Scheme, u32); 4] =
-    [(Scheme::Bdf2, 1), (Scheme::Bdf2, 3), (Scheme::TrBdf2, 3), (Scheme::TrBdf2, 10)];
+/// large-step rows: from the cheapest step to an accurate one.
+const LARGE_STEPS: [(Scheme, u32); 5] =
+    [(Scheme::Bdf2, 1), (Scheme::Bdf2, 3), (Scheme::TrBdf2, 1), (Scheme::TrBdf2, 3), (Scheme::TrBdf2, 10)];
 
 /// A large-step row: `projective` at [`FRAME_DT`] on `threads`.
 #[derive(Serialize)]

@@ -126,9 +126,10 @@ fn paper_table_json_has_both_columns() {
     let all = json_lines(&out);
     let (large, rows): (Vec<_>, Vec<_>) = all.iter().partition(|r| r["integrator"] == "projective");
     assert_eq!(rows.len(), 3, "euler, midpoint, rk4");
-    // The large-step rows: the cloth's multigrid at one frame, BDF2 x1 and x3, TR-BDF2 x3 and x10.
-    assert_eq!(large.len(), 4, "{large:?}");
-    for (r, (scheme, iterations)) in large.iter().zip([("bdf2", 1), ("bdf2", 3), ("tr-bdf2", 3), ("tr-bdf2", 10)]) {
+    // The large-step rows: the cloth's multigrid at one frame, BDF2 x1 and x3, TR-BDF2 x1, x3 and x10.
+    let want = [("bdf2", 1), ("bdf2", 3), ("tr-bdf2", 1), ("tr-bdf2", 3), ("tr-bdf2", 10)];
+    assert_eq!(large.len(), want.len(), "{large:?}");
+    for (r, (scheme, iterations)) in large.iter().zip(want) {
         assert_eq!((r["scheme"].as_str(), r["global_solve"].as_str()), (Some(scheme), Some("multigrid")));
         assert_eq!(r["iterations"], iterations);
         assert!((r["dt"].as_f64().unwrap() - 1.0 / 60.0).abs() < 1e-12);
