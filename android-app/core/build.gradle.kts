@@ -37,7 +37,7 @@ kotlin.sourceSets.named("test") { kotlin.srcDir("src/rendererTest/kotlin") }
 
 sourceSets.named("main") {
     // The paper's Tables 1 and 3: the one JSON file `hooke paper` embeds, as a classpath resource.
-    resources.srcDir(repo.dir("rust/hooke-cli/src"))
+    resources.srcDir(repo.dir("rust/hooke-paper"))
     resources.include("hong2016-tables.json")
 }
 

@@ -18,7 +18,7 @@ cd "$(dirname "$0")/../.."
 LIB_DIR=$(cd "${1:-target/release}" && pwd)
 BINDINGS=${2:-target/bindings/kotlin}
 CORE=android-app/core/src
-PAPER_JSON=rust/hooke-cli/src/hong2016-tables.json
+PAPER_JSON=rust/hooke-paper/hong2016-tables.json
 OUT=target/android-core-tests
 SECONDS=0
 say() { echo "test-android-core: $*"; }

@@ -36,7 +36,7 @@ cp ios-app/HookeKit/Sources/HookeCore/*.swift "$WORK/core/"
 cp ios-app/HookeKit/Tests/HookeCoreTests/*.swift "$WORK/tests/"
 cp ios-app/scripts/linux-xctest-main.swift "$WORK/tests/main.swift"   # top-level code must be in main.swift
 find ios-app/App -name '*.swift' -exec cp {} "$WORK/app/" \;
-cp rust/hooke-cli/src/hong2016-tables.json "$WORK/data/"
+cp rust/hooke-paper/hong2016-tables.json "$WORK/data/"
 cp "$LIB_DIR/libhooke_ffi.so" "$WORK/lib/"
 
 cp ios-app/scripts/test-linux-chroot.sh "$WORK/run.sh"

@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 
 use clap::Args;
 use hooke::{GlobalSolve, IntegratorKind, ProjectiveSettings, Scheme, Simulation, Stepper};
-use hooke_ffi::paper;
+use hooke_paper as paper;
 use serde::Serialize;
 
 use crate::bench::progress;
@@ -137,16 +137,8 @@ fn large_step_row(
     })
 }
 
-fn paper_integrator(kind: IntegratorKind) -> &'static str {
-    match kind {
-        IntegratorKind::Euler => "semi_euler",
-        IntegratorKind::Midpoint => "midpoint",
-        _ => "rk4",
-    }
-}
-
 pub fn run(args: &PaperArgs) -> Result<(), CliError> {
-    // The tables' data and parsing are shared with the apps (hooke-ffi's `paper` module).
+    // The tables' data and parsing are shared with the apps (the hooke-paper crate).
     let tables = paper::built_in().map_err(|e| CliError::option("--table", format!("built-in paper data: {e}")))?;
     let (table, scene) = match args.table {
         1 => (&tables.table1_cloth, "cloth"),
@@ -208,7 +200,9 @@ pub fn run(args: &PaperArgs) -> Result<(), CliError> {
                 ours.insert(back.to_string(), t.median_ms);
                 overall.inc(1);
             }
-            let pcols = &table.ms[paper_integrator(kind)];
+            let Some(pcols) = paper::integrator_key(kind.name()).and_then(|k| table.ms.get(k)) else {
+                return Err(CliError::option("--table", format!("built-in paper data: no {} times", kind.name())));
+            };
             let paper: BTreeMap<String, f64> = pcols.iter().map(|(k, v)| (k.clone(), v[i])).collect();
             let speedup = ours
                 .iter()

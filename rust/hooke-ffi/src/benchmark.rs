@@ -12,8 +12,9 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use crate::error::{guarded, guarded_or};
-use crate::paper::{built_in, column_for, integrator_key};
+use crate::paper::integrator_key;
 use crate::{Backend, HookeError, Integrator, ModelKind, Result, SceneConfig, Simulation};
+use hooke_paper::{built_in, column_for};
 
 /// How long each cell is timed: `warmup_steps` untimed, then at least `min_steps` and at most
 /// `max_steps`, stopping once `budget_ms` of wall time is spent after `min_steps`.

@@ -1,107 +1,16 @@
-//! The paper's timing tables (Hong, Jeon, Yum and Lee 2016; a Nexus 7 (2013), ms per step),
-//! parsed once here: `hooke paper` reads [`built_in`], the apps the exported [`PaperTable`]s.
+//! The paper's timing tables (the `hooke-paper` crate) as the apps read them.
 
-use std::collections::{BTreeMap, HashMap};
-use std::sync::OnceLock;
+use std::collections::HashMap;
 
-use serde::Deserialize;
+use hooke_paper::{RawTable, column_for};
 
 use crate::error::guarded;
 use crate::{Backend, HookeError, Integrator, ModelKind, Result};
 
-/// The tables' one copy, the file `hooke paper` has always embedded (its scripts copy it from there).
-const PAPER_JSON: &str = include_str!("../../hooke-cli/src/hong2016-tables.json");
-
-/// The JSON as written: the citation and Tables 1 and 3.
-#[derive(Debug, Deserialize)]
-pub struct PaperData {
-    pub source: String,
-    pub table1_cloth: RawTable,
-    pub table3_mass_spring: RawTable,
-}
-
-/// One table as written: sizes (Table 1's grids), node and spring counts, ms per step.
-#[derive(Debug, Deserialize)]
-pub struct RawTable {
-    /// "WxH" cloth sizes; absent for Table 3, whose sizes are its node counts.
-    #[serde(default)]
-    pub grid: Vec<String>,
-    pub nodes: Vec<usize>,
-    /// Springs as the paper counts them (each at both ends).
-    pub springs_paper: Vec<usize>,
-    /// Paper integrator ("semi_euler", ...) -> column ("cpu", ...) -> ms per size.
-    pub ms: BTreeMap<String, BTreeMap<String, Vec<f64>>>,
-}
-
-impl RawTable {
-    /// The sizes as `SceneConfig.resolution` strings.
-    pub fn sizes(&self) -> Vec<String> {
-        if self.grid.is_empty() { self.nodes.iter().map(|n| n.to_string()).collect() } else { self.grid.clone() }
-    }
-
-    fn check(&self, name: &str) -> std::result::Result<(), String> {
-        let n = self.sizes().len();
-        if self.nodes.len() != n || self.springs_paper.len() != n {
-            return Err(format!("{name}: sizes, nodes and springs_paper differ in length"));
-        }
-        for (integ, cols) in &self.ms {
-            for (col, v) in cols {
-                if v.len() != n {
-                    return Err(format!("{name}.ms.{integ}.{col} has {} values for {n} sizes", v.len()));
-                }
-            }
-        }
-        Ok(())
-    }
-}
-
-impl PaperData {
-    /// Table 1 or 3; None for any other number.
-    pub fn table(&self, number: u32) -> Option<&RawTable> {
-        match number {
-            1 => Some(&self.table1_cloth),
-            3 => Some(&self.table3_mass_spring),
-            _ => None,
-        }
-    }
-}
-
-/// The built-in tables, parsed and checked once (a malformed file is a message, not a panic).
-pub fn built_in() -> std::result::Result<&'static PaperData, String> {
-    static DATA: OnceLock<std::result::Result<PaperData, String>> = OnceLock::new();
-    DATA.get_or_init(|| {
-        let data: PaperData = serde_json::from_str(PAPER_JSON).map_err(|e| e.to_string())?;
-        data.table1_cloth.check("table1_cloth")?;
-        data.table3_mass_spring.check("table3_mass_spring")?;
-        Ok(data)
-    })
-    .as_ref()
-    .map_err(Clone::clone)
-}
-
-/// The paper's column that a backend (by its `hooke` name) is compared with: serial with cpu,
-/// threads and paper-mutex with threads, the GPU ones with gpu (Table 1) or gpu_threads (Table 3).
-pub fn column_for(table: u32, backend: &str) -> &'static str {
-    match (table, backend) {
-        (_, "serial") => "cpu",
-        (_, "threads" | "paper-mutex") => "threads",
-        (1, _) => "gpu",
-        _ => "gpu_threads",
-    }
-}
-
 /// The paper's name of an integrator in its tables; None for ours that it did not time.
 pub fn integrator_key(integrator: Integrator) -> Option<&'static str> {
-    match integrator {
-        Integrator::Euler => Some("semi_euler"),
-        Integrator::Midpoint => Some("midpoint"),
-        Integrator::Rk4 => Some("rk4"),
-        Integrator::Verlet | Integrator::Implicit | Integrator::Projective => None,
-    }
+    hooke_paper::integrator_key(integrator.name())
 }
-
-/// The columns' order in the paper (the JSON's objects are unordered).
-const COLUMN_ORDER: [&str; 4] = ["cpu", "threads", "gpu", "gpu_threads"];
 
 /// One of the paper's timing tables, as the apps show it.
 #[derive(Clone, Debug, PartialEq, uniffi::Record)]
@@ -128,14 +37,6 @@ pub struct PaperTable {
 }
 
 fn exported(number: u32, raw: &RawTable) -> PaperTable {
-    let present: Vec<&String> = raw.ms.values().flat_map(|c| c.keys()).collect();
-    let mut columns: Vec<String> =
-        COLUMN_ORDER.iter().filter(|c| present.iter().any(|p| p == *c)).map(|c| c.to_string()).collect();
-    for p in present {
-        if !columns.contains(p) {
-            columns.push(p.clone());
-        }
-    }
     PaperTable {
         number,
         model: if number == 1 { ModelKind::Cloth } else { ModelKind::Drop },
@@ -143,15 +44,15 @@ fn exported(number: u32, raw: &RawTable) -> PaperTable {
         sizes: raw.sizes(),
         nodes: raw.nodes.iter().map(|&n| n as u32).collect(),
         springs_paper: raw.springs_paper.iter().map(|&n| n as u64).collect(),
-        columns,
+        columns: raw.columns(),
         backends: vec![Backend::Serial, Backend::Threads, if number == 1 { Backend::Gpu } else { Backend::GpuHybrid }],
         integrators: vec![Integrator::Euler, Integrator::Midpoint, Integrator::Rk4],
         ms: raw.ms.iter().map(|(k, cols)| (k.clone(), cols.clone().into_iter().collect())).collect(),
     }
 }
 
-fn data() -> Result<&'static PaperData> {
-    built_in().map_err(|e| HookeError::Internal { reason: format!("the built-in paper tables: {e}") })
+fn data() -> Result<&'static hooke_paper::PaperData> {
+    hooke_paper::built_in().map_err(|e| HookeError::Internal { reason: format!("the built-in paper tables: {e}") })
 }
 
 /// The paper's citation (where the tables come from).
@@ -247,11 +148,5 @@ mod tests {
         assert_eq!(paper_column(3, Backend::Gpu), "gpu_threads");
         assert_eq!(paper_column(3, Backend::PaperMutex), "threads");
         assert_eq!(paper_integrator_key(Integrator::Euler).as_deref(), Some("semi_euler"));
-    }
-
-    #[test]
-    fn a_mis_sized_table_is_refused() {
-        let bad = RawTable { grid: vec!["1x1".into()], nodes: vec![1, 2], springs_paper: vec![1], ms: BTreeMap::new() };
-        assert!(bad.check("t").is_err());
     }
 }

@@ -10,12 +10,12 @@ final class PaperTablesTests: XCTestCase {
         ("testTablesReadAsThePaperPrintsThem", testTablesReadAsThePaperPrintsThem),
     ]
 
-    /// rust/hooke-cli/src/hong2016-tables.json: HOOKE_PAPER_JSON (test-linux.sh sets it) or
+    /// rust/hooke-paper/hong2016-tables.json: HOOKE_PAPER_JSON (test-linux.sh sets it) or
     /// found from this file's path (a checkout on a Mac).
     func cliJson() throws -> Data {
         let env = ProcessInfo.processInfo.environment["HOOKE_PAPER_JSON"]
         let fromSource = URL(fileURLWithPath: #filePath).deletingLastPathComponent()
-            .appendingPathComponent("../../../../rust/hooke-cli/src/hong2016-tables.json").standardized.path
+            .appendingPathComponent("../../../../rust/hooke-paper/hong2016-tables.json").standardized.path
         for path in [env, fromSource].compactMap({ $0 }) where FileManager.default.fileExists(atPath: path) {
             return try Data(contentsOf: URL(fileURLWithPath: path))
         }
