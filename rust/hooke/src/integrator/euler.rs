@@ -1,6 +1,6 @@
 //! Semi-implicit (symplectic) Euler.
 
-use super::{Finish, Integrator, IntegratorKind, advance, comp};
+use super::{Finish, Integrator, IntegratorKind, TestEquation, advance, comp};
 use crate::backend::{Backend, Out};
 use crate::lincomb::axpy;
 use crate::{ActiveSet, Model, Real, State};
@@ -40,4 +40,10 @@ impl<T: Real> Integrator<T> for SymplecticEuler {
         });
         advance(s_in, s_out, dt);
     }
+}
+
+/// One step on the linear test equation (the stability analysis reads it).
+pub(crate) fn linear_step(eq: &TestEquation, x: f64, v: f64) -> (f64, f64) {
+    let v1 = v + eq.h * eq.acc(x, v);
+    (x + eq.h * v1, v1)
 }

@@ -3,7 +3,7 @@
 
 use std::sync::Mutex;
 
-use super::{Finish, Integrator, IntegratorKind, advance, comp, fit};
+use super::{Finish, Integrator, IntegratorKind, TestEquation, advance, comp, fit};
 use crate::backend::{Backend, Block, Out};
 use crate::model::{SpringList, Springs};
 use crate::{ActiveSet, Model, Real, State, Vec3s};
@@ -500,4 +500,13 @@ impl<T: Real> Integrator<T> for ImplicitEuler<T> {
         }
         advance(s_in, s_out, dt);
     }
+}
+
+/// One step on the linear test equation (the stability analysis reads it):
+/// `(1 + h mu + h² w2) Δv = h (a₀ − h w2 v)`, exact backward Euler on a linear system.
+pub(crate) fn linear_step(eq: &TestEquation, x: f64, v: f64) -> (f64, f64) {
+    let (h, w2, mu) = (eq.h, eq.w2, eq.mu);
+    let dv = h * (eq.acc(x, v) - h * w2 * v) / (1.0 + h * mu + h * h * w2);
+    let v1 = v + dv;
+    (x + h * v1, v1)
 }

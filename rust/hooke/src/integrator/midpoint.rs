@@ -1,6 +1,6 @@
 //! Explicit midpoint.
 
-use super::{Finish, Integrator, IntegratorKind, advance, comp, fit};
+use super::{Finish, Integrator, IntegratorKind, TestEquation, advance, comp, fit};
 use crate::backend::{Backend, Out};
 use crate::{ActiveSet, Model, Real, State, Vec3s};
 
@@ -67,4 +67,11 @@ impl<T: Real> Integrator<T> for Midpoint<T> {
         });
         advance(s_in, s_out, dt);
     }
+}
+
+/// One step on the linear test equation (the stability analysis reads it).
+pub(crate) fn linear_step(eq: &TestEquation, x: f64, v: f64) -> (f64, f64) {
+    let h = eq.h;
+    let (xm, vm) = (x + 0.5 * h * v, v + 0.5 * h * eq.acc(x, v));
+    (x + h * vm, v + h * eq.acc(xm, vm))
 }

@@ -24,6 +24,22 @@ use crate::backend::Backend;
 use crate::model::Floor;
 use crate::{ActiveSet, Model, Real, State, Vec3s};
 
+/// The linear test equation `x'' = −w2 x − mu x'` at step `h`, on which the
+/// stability analysis steps each integrator.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TestEquation {
+    pub h: f64,
+    pub w2: f64,
+    pub mu: f64,
+}
+
+impl TestEquation {
+    /// The acceleration at `(x, v)`.
+    pub fn acc(&self, x: f64, v: f64) -> f64 {
+        -self.w2 * x - self.mu * v
+    }
+}
+
 /// The integrators, as the CLI and the FFI name them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum IntegratorKind {
@@ -113,6 +129,21 @@ impl IntegratorKind {
             // TR-BDF2: two stages, and the force at x₀ for its trapezoid.
             IntegratorKind::Projective(p) if p.scheme == Scheme::TrBdf2 => 2 * p.iterations + 1,
             IntegratorKind::Projective(p) => p.iterations,
+        }
+    }
+
+    /// One step of this integrator on the linear test equation `eq` from
+    /// `(x, v)`: its update formulas on one scalar degree of freedom, which
+    /// the stability analysis and the auto step read (tests check them
+    /// against the integrators themselves).
+    pub fn linear_step(self, eq: &TestEquation, x: f64, v: f64) -> (f64, f64) {
+        match self {
+            IntegratorKind::Euler => euler::linear_step(eq, x, v),
+            IntegratorKind::Midpoint => midpoint::linear_step(eq, x, v),
+            IntegratorKind::Rk4 => rk4::linear_step(eq, x, v),
+            IntegratorKind::Verlet => verlet::linear_step(eq, x, v),
+            IntegratorKind::Implicit => implicit::linear_step(eq, x, v),
+            IntegratorKind::Projective(p) => projective::linear_step(p, eq, x, v),
         }
     }
 

@@ -1,6 +1,6 @@
 //! Classic 4th-order Runge-Kutta.
 
-use super::{Finish, Integrator, IntegratorKind, advance, comp, fit};
+use super::{Finish, Integrator, IntegratorKind, TestEquation, advance, comp, fit};
 use crate::backend::{Backend, Out};
 use crate::{ActiveSet, Model, Real, State, Vec3s};
 
@@ -106,4 +106,14 @@ impl<T: Real> Integrator<T> for Rk4<T> {
         });
         advance(s_in, s_out, dt);
     }
+}
+
+/// One step on the linear test equation (the stability analysis reads it).
+pub(crate) fn linear_step(eq: &TestEquation, x: f64, v: f64) -> (f64, f64) {
+    let (h, acc) = (eq.h, |x, v| eq.acc(x, v));
+    let (k1x, k1v) = (v, acc(x, v));
+    let (k2x, k2v) = (v + 0.5 * h * k1v, acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v));
+    let (k3x, k3v) = (v + 0.5 * h * k2v, acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v));
+    let (k4x, k4v) = (v + h * k3v, acc(x + h * k3x, v + h * k3v));
+    (x + h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x), v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v))
 }

@@ -1,6 +1,6 @@
 //! Velocity Verlet.
 
-use super::{Finish, Integrator, IntegratorKind, advance, comp, fit};
+use super::{Finish, Integrator, IntegratorKind, TestEquation, advance, comp, fit};
 use crate::backend::{Backend, Out};
 use crate::{ActiveSet, Model, Real, State, Vec3s};
 
@@ -90,4 +90,14 @@ impl<T: Real> Integrator<T> for VelocityVerlet<T> {
         advance(s_in, s_out, dt);
         s_out.accel_valid = true;
     }
+}
+
+/// One step on the linear test equation from a fresh state (the stability
+/// analysis reads it; the carried acceleration has its own 3x3 analysis there).
+pub(crate) fn linear_step(eq: &TestEquation, x: f64, v: f64) -> (f64, f64) {
+    let h = eq.h;
+    let a0 = eq.acc(x, v);
+    let x1 = x + h * (v + 0.5 * h * a0);
+    let a1 = eq.acc(x1, v + h * a0);
+    (x1, v + 0.5 * h * (a0 + a1))
 }

@@ -39,7 +39,7 @@ use std::time::Instant;
 use super::measure::{SpringsF64, kinetic, without_damping, without_gravity};
 use super::spectrum::{PowerIteration, Spectrum, spectrum};
 use crate::backend::Backend;
-use crate::integrator::IntegratorKind;
+use crate::integrator::{IntegratorKind, TestEquation};
 use crate::{ActiveSet, Real, Scene, State};
 
 /// The stability bound of an integrator at one frequency.
@@ -84,62 +84,8 @@ pub fn step_matrix(kind: IntegratorKind, y: f64, zeta: f64) -> [[f64; 2]; 2] {
 
 /// The step matrix of `kind` at step `h` on `x'' = −w2 x − mu x'`, acting on `(x, v)`.
 pub fn step_matrix_rates(kind: IntegratorKind, h: f64, w2: f64, mu: f64) -> [[f64; 2]; 2] {
-    let acc = |x: f64, v: f64| -w2 * x - mu * v;
-    let step = |x: f64, v: f64| -> (f64, f64) {
-        match kind {
-            IntegratorKind::Euler => {
-                let v1 = v + h * acc(x, v);
-                (x + h * v1, v1)
-            }
-            IntegratorKind::Midpoint => {
-                let (xm, vm) = (x + 0.5 * h * v, v + 0.5 * h * acc(x, v));
-                (x + h * vm, v + h * acc(xm, vm))
-            }
-            IntegratorKind::Rk4 => {
-                let (k1x, k1v) = (v, acc(x, v));
-                let (k2x, k2v) = (v + 0.5 * h * k1v, acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v));
-                let (k3x, k3v) = (v + 0.5 * h * k2v, acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v));
-                let (k4x, k4v) = (v + h * k3v, acc(x + h * k3x, v + h * k3v));
-                (x + h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x), v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v))
-            }
-            IntegratorKind::Verlet => {
-                let a0 = acc(x, v);
-                let x1 = x + h * (v + 0.5 * h * a0);
-                let a1 = acc(x1, v + h * a0);
-                (x1, v + 0.5 * h * (a0 + a1))
-            }
-            IntegratorKind::Implicit => {
-                // (1 + h mu + h² w2) Δv = h (a₀ − h w2 v): exact backward Euler on a linear system.
-                let dv = h * (acc(x, v) - h * w2 * v) / (1.0 + h * mu + h * h * w2);
-                let v1 = v + dv;
-                (x + h * v1, v1)
-            }
-            IntegratorKind::Projective(p) => {
-                // Converged: x₁ = x̂ + β v₁, v₁ = v̂ − β (w2 x₁ + mu v₁), from a
-                // fresh state (BDF2's history extrapolated with a₀, as the integrator does).
-                use crate::integrator::Scheme;
-                let beta = p.scheme.beta_over_h() * h;
-                let solve = |xh: f64, vh: f64| {
-                    let v1 = (vh - beta * w2 * xh) / (1.0 + beta * mu + beta * beta * w2);
-                    (xh + beta * v1, v1)
-                };
-                let a0 = acc(x, v);
-                match p.scheme {
-                    Scheme::BackwardEuler => solve(x, v),
-                    Scheme::Bdf2 => solve(x + h * (v - 0.5 * h * a0) / 3.0, v + h * a0 / 3.0),
-                    Scheme::Midpoint => {
-                        let (z, vz) = solve(x, v);
-                        (2.0 * z - x, 2.0 * vz - v)
-                    }
-                    Scheme::TrBdf2 => {
-                        let (xg, vg) = solve(x + beta * v, v + beta * a0);
-                        let (c1, c0) = crate::integrator::projective::tr_bdf2_weights();
-                        solve(c1 * xg - c0 * x, c1 * vg - c0 * v)
-                    }
-                }
-            }
-        }
-    };
+    let eq = TestEquation { h, w2, mu };
+    let step = |x: f64, v: f64| kind.linear_step(&eq, x, v);
     let (c0, c1) = (step(1.0, 0.0), step(0.0, 1.0));
     [[c0.0, c1.0], [c0.1, c1.1]]
 }

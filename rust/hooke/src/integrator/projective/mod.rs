@@ -48,7 +48,7 @@ mod multigrid;
 mod operator;
 mod sums;
 
-use super::{Finish, Integrator, IntegratorKind, SolverStats, advance, fit};
+use super::{Finish, Integrator, IntegratorKind, SolverStats, TestEquation, advance, fit};
 use crate::backend::{Backend, Block, Out};
 use crate::{ActiveSet, Model, Real, State, Vec3s};
 
@@ -84,11 +84,6 @@ pub enum Scheme {
 const TR_BDF2_GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
 const TR_BDF2_C1: f64 = 1.0 / (TR_BDF2_GAMMA * (2.0 - TR_BDF2_GAMMA));
 const TR_BDF2_C0: f64 = (1.0 - TR_BDF2_GAMMA) * (1.0 - TR_BDF2_GAMMA) / (TR_BDF2_GAMMA * (2.0 - TR_BDF2_GAMMA));
-
-/// TR-BDF2's second-stage weights `(c₁, c₀)`: `x̂ = c₁ x_γ − c₀ x₀`.
-pub fn tr_bdf2_weights() -> (f64, f64) {
-    (TR_BDF2_C1, TR_BDF2_C0)
-}
 
 impl Scheme {
     pub const ALL: [Scheme; 4] = [Scheme::BackwardEuler, Scheme::Bdf2, Scheme::Midpoint, Scheme::TrBdf2];
@@ -743,5 +738,30 @@ impl<T: Real> Integrator<T> for Projective<T> {
         }
         self.stats.iterations = iterations;
         self.stats.linear_iterations = linear;
+    }
+}
+
+/// One converged step on the linear test equation (the stability analysis
+/// reads it): `x₁ = x̂ + β v₁`, `v₁ = v̂ − β (w2 x₁ + mu v₁)`, from a fresh
+/// state (BDF2's history extrapolated with `a₀`, as the integrator does).
+pub(crate) fn linear_step(p: ProjectiveSettings, eq: &TestEquation, x: f64, v: f64) -> (f64, f64) {
+    let (h, w2, mu) = (eq.h, eq.w2, eq.mu);
+    let beta = p.scheme.beta_over_h() * h;
+    let solve = |xh: f64, vh: f64| {
+        let v1 = (vh - beta * w2 * xh) / (1.0 + beta * mu + beta * beta * w2);
+        (xh + beta * v1, v1)
+    };
+    let a0 = eq.acc(x, v);
+    match p.scheme {
+        Scheme::BackwardEuler => solve(x, v),
+        Scheme::Bdf2 => solve(x + h * (v - 0.5 * h * a0) / 3.0, v + h * a0 / 3.0),
+        Scheme::Midpoint => {
+            let (z, vz) = solve(x, v);
+            (2.0 * z - x, 2.0 * vz - v)
+        }
+        Scheme::TrBdf2 => {
+            let (xg, vg) = solve(x + beta * v, v + beta * a0);
+            solve(TR_BDF2_C1 * xg - TR_BDF2_C0 * x, TR_BDF2_C1 * vg - TR_BDF2_C0 * v)
+        }
     }
 }
