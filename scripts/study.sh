@@ -27,7 +27,7 @@ run_one() {
   cloth-100x100) study "$1" --scene cloth --size 100x100 --reference-dt 2.5e-5 --reference-refinements 1 \
     --scheme tr-bdf2,bdf2 --global-solve multigrid,direct,chebyshev --iterations 3,10 ;;
   cloth-200x200) study "$1" --scene cloth --size 200x200 --reference-dt 2.5e-5 --reference-refinements 1 \
-    --scheme tr-bdf2,bdf2 --global-solve multigrid,direct --iterations 3,10 ;;
+    --scheme tr-bdf2,bdf2 --global-solve multigrid,direct --iterations 1,3,10 ;;
   # Contact makes the drops chaotic: a finer reference does not converge, so one step is used.
   drop-3858) study "$1" --scene drop --size 3858 --reference-dt 2.5e-5 --reference-refinements 0 \
     --scheme bdf2,backward-euler --global-solve direct --iterations 1,3,10 ;;
