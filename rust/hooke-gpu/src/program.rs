@@ -14,7 +14,7 @@
 //! evaluation reads fields that no pass of the same dispatch writes.
 
 use hooke::IntegratorKind;
-use hooke::integrator::projective::{GlobalSolve, ProjectiveSettings, Scheme};
+use hooke::integrator::projective::{ProjectiveSettings, Scheme};
 
 use crate::error::{GpuError, Result};
 
@@ -166,6 +166,8 @@ fn update(lines: Vec<Line>, finish: bool) -> Op {
 /// factorisation, a grid hierarchy).
 pub fn step(kind: IntegratorKind, dt: f32, carried: bool, radius: f64) -> Result<Vec<Op>> {
     use Field::*;
+    // Which pairs have a device program is declared once, in `support`.
+    crate::support::check(kind, crate::DeviceBackend::Gpu)?;
     let half = dt * 0.5;
     Ok(match kind {
         // euler.rs: v = v0 + dt a(x0, v0); x = x0 + dt v; finish.
@@ -230,15 +232,10 @@ pub fn step(kind: IntegratorKind, dt: f32, carried: bool, radius: f64) -> Result
             ops.push(update(vec![copy(X, X1), axpy_sum(V, V, half, A0, 1.0, A), copy(A0, A)], true));
             ops
         }
-        IntegratorKind::Projective(p) if p.solve == GlobalSolve::Chebyshev && p.scheme != Scheme::TrBdf2 => {
-            projective(p, dt, carried, radius)
-        }
-        // No device program: `support` says why.
-        IntegratorKind::Implicit | IntegratorKind::Projective(_) => {
-            return Err(match crate::support::check(kind, crate::DeviceBackend::Gpu) {
-                Err(e) => e,
-                Ok(()) => GpuError::Unsupported { integrator: kind, backend: "gpu", reason: "no device program" },
-            });
+        IntegratorKind::Projective(p) => projective(p, dt, carried, radius),
+        // `support` refuses it above; this arm only keeps the match whole.
+        IntegratorKind::Implicit => {
+            return Err(GpuError::Unsupported { integrator: kind, backend: "gpu", reason: "no device program" });
         }
     })
 }
@@ -338,6 +335,8 @@ pub fn iterative(ops: &[Op]) -> bool {
 
 #[cfg(test)]
 mod tests {
+    use hooke::integrator::projective::GlobalSolve;
+
     use super::*;
 
     /// The chebyshev projective kinds: every scheme, a few iteration counts.

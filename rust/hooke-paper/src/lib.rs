@@ -8,7 +8,7 @@ use std::sync::OnceLock;
 use serde::Deserialize;
 
 /// The tables' one copy (the app scripts copy it from here for their tests).
-pub const PAPER_JSON: &str = include_str!("../hong2016-tables.json");
+const PAPER_JSON: &str = include_str!("../hong2016-tables.json");
 
 /// The JSON as written: the citation and Tables 1 and 3.
 #[derive(Debug, Deserialize)]

@@ -262,7 +262,8 @@ impl<T: Real> Projective<T> {
         self.trace = on.then(Vec::new);
     }
 
-    /// The objective before the first iteration and after each one, last step.
+    /// The objective before the first iteration and after each one, last step
+    /// (TR-BDF2: its second stage).
     pub fn objective_trace(&self) -> &[f64] {
         self.trace.as_deref().unwrap_or(&[])
     }
@@ -628,8 +629,9 @@ impl<T: Real> Integrator<T> for Projective<T> {
                         };
                         let y = xhat + bt * vhat + b2 * g[c];
                         xh[c][k] = xhat;
-                        // The trapezoid starts from free flight: y holds the
-                        // explicit half of the stiff forces, a poor first guess.
+                        // The trapezoid starts from y less its explicit half of
+                        // the forces, β² a₀: with stiff springs that half makes
+                        // y a poor first guess.
                         x0[c][k] = if tr_bdf2 { xhat + bt * (vc + bt * g[c]) } else { y };
                         b[c][k] = y;
                     }
