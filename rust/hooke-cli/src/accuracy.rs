@@ -30,7 +30,7 @@ pub struct AccuracyArgs {
     #[arg(long, default_value = "all")]
     pub integrator: String,
     /// Projective: schemes to run, comma-separated (backward-euler, bdf2, midpoint, tr-bdf2)
-    #[arg(long, value_delimiter = ',', default_value = "bdf2")]
+    #[arg(long, value_delimiter = ',', default_value = "tr-bdf2")]
     pub scheme: Vec<String>,
     /// Projective: global solves to run, comma-separated (direct, chebyshev, multigrid; multigrid on the cloth only)
     #[arg(long, value_delimiter = ',', default_value = "direct")]

@@ -27,7 +27,7 @@ pub struct BenchArgs {
     /// Projective: direct | chebyshev | multigrid (multigrid: the cloth only; default direct)
     #[arg(long)]
     pub global_solve: Option<String>,
-    /// Projective: backward-euler | bdf2 | midpoint (default bdf2)
+    /// Projective: backward-euler | bdf2 | midpoint | tr-bdf2 (default tr-bdf2)
     #[arg(long)]
     pub scheme: Option<String>,
     /// Projective: anderson | none, acceleration of the direct and multigrid iterations (default anderson)

@@ -228,6 +228,24 @@ fn serial_equals_threads_bit_for_bit() {
     }
 }
 
+#[test]
+fn one_iteration_is_the_same_with_and_without_anderson() {
+    // Anderson's first step is the plain one, so a single iteration skips it.
+    let cloth = ClothSpec::new(24, 20).build::<f32>().unwrap();
+    for solve in [GlobalSolve::Direct, GlobalSolve::Multigrid] {
+        for scheme in [Scheme::Bdf2, Scheme::TrBdf2] {
+            let run = |anderson: bool| {
+                let k = IntegratorKind::Projective(settings(scheme, solve, 1, anderson));
+                let mut sim = Simulation::new(cloth.clone(), k, Box::new(Cpu::serial()), Some(1.0 / 60.0)).unwrap();
+                sim.set_sleep(None);
+                sim.run(20).unwrap();
+                sim.state().clone()
+            };
+            assert!(same_bits(&run(true), &run(false)), "{solve:?} {scheme:?}");
+        }
+    }
+}
+
 /// Largest `|l/L − 1|` over the springs.
 fn max_strain<T: hooke::Real>(scene: &Scene<T>, s: &State<T>) -> f64 {
     let mut m = 0.0f64;

@@ -375,7 +375,10 @@ impl<T: Real> Projective<T> {
         // Chebyshev: iterations since the last (re)start, and the last residual norm.
         let (mut since, mut last_norm) = (0u32, f64::INFINITY);
         let mut linear = 0u64;
-        let anderson = self.settings.anderson && matches!(self.solver, Solver::Direct(_) | Solver::Multigrid(_));
+        // One iteration has nothing to accelerate: Anderson's first step is the
+        // plain one, so skipping it saves its passes and buffers, same bits.
+        let anderson =
+            self.settings.anderson && iterations > 1 && matches!(self.solver, Solver::Direct(_) | Solver::Multigrid(_));
         if anderson {
             self.anderson.start(n);
         }

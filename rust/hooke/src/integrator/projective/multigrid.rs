@@ -72,13 +72,17 @@ impl<T: Real> Csr<T> {
         m
     }
 
-    /// `self · b` (b has `b_cols` columns).
+    /// `self · b` (b has `b_cols` columns), written row by row into one
+    /// buffer: the 700x500 cloth's hierarchy makes millions of entries, and a
+    /// vector per row spent as long in the allocator as in the sums.
     fn mul(&self, b: &Csr<T>, b_cols: usize) -> Csr<T> {
         let mut acc = vec![0.0f64; b_cols];
         let mut mark = vec![u32::MAX; b_cols];
-        let mut rows = Vec::with_capacity(self.rows());
+        let mut touched: Vec<u32> = Vec::new();
+        let mut m: Csr<T> = Csr { offsets: Vec::with_capacity(self.rows() + 1), cols: Vec::new(), vals: Vec::new() };
+        m.offsets.push(0);
         for i in 0..self.rows() {
-            let mut touched: Vec<u32> = Vec::new();
+            touched.clear();
             let (ca, va) = self.row(i);
             for (&k, &a) in ca.iter().zip(va) {
                 let (cb, vb) = b.row(k as usize);
@@ -91,21 +95,38 @@ impl<T: Real> Csr<T> {
                     acc[j as usize] += a.to_f64() * bv.to_f64();
                 }
             }
-            rows.push(touched.into_iter().map(|j| (j, acc[j as usize])).collect());
+            touched.sort_unstable();
+            for &j in &touched {
+                m.cols.push(j);
+                m.vals.push(T::from_f64(acc[j as usize]));
+            }
+            m.offsets.push(m.cols.len() as u32);
         }
-        Csr::from_rows(rows)
+        m
     }
 
-    /// The transpose (the result has `cols` rows).
+    /// The transpose (the result has `cols` rows), by counting its rows' lengths first.
     fn transpose(&self, cols: usize) -> Csr<T> {
-        let mut rows: Vec<Vec<(u32, f64)>> = vec![Vec::new(); cols];
+        let mut offsets = vec![0u32; cols + 1];
+        for &j in &self.cols {
+            offsets[j as usize + 1] += 1;
+        }
+        for j in 0..cols {
+            offsets[j + 1] += offsets[j];
+        }
+        let mut next: Vec<u32> = offsets[..cols].to_vec();
+        let (mut out_cols, mut vals) = (vec![0u32; self.cols.len()], vec![T::ZERO; self.cols.len()]);
+        // Rows in increasing order, so each transposed row's columns come sorted.
         for i in 0..self.rows() {
             let (c, v) = self.row(i);
             for (&j, &x) in c.iter().zip(v) {
-                rows[j as usize].push((i as u32, x.to_f64()));
+                let at = next[j as usize] as usize;
+                out_cols[at] = i as u32;
+                vals[at] = x;
+                next[j as usize] += 1;
             }
         }
-        Csr::from_rows(rows)
+        Csr { offsets, cols: out_cols, vals }
     }
 
     fn bytes(&self) -> usize {
@@ -211,23 +232,34 @@ fn axis_weights(i: usize, nc: usize) -> [(usize, f64); 2] {
 /// of `zero_rows` (pinned nodes) stay empty.
 fn prolongation<T: Real>(w: usize, h: usize, zero_rows: &[bool]) -> (Csr<T>, usize, usize) {
     let (wc, hc) = (w.div_ceil(2), h.div_ceil(2));
-    let mut rows = Vec::with_capacity(w * h);
+    let mut p: Csr<T> =
+        Csr { offsets: Vec::with_capacity(w * h + 1), cols: Vec::with_capacity(4 * w * h), vals: Vec::new() };
+    p.vals.reserve(4 * w * h);
+    p.offsets.push(0);
     for j in 0..h {
         for i in 0..w {
-            let mut r = Vec::new();
             if !zero_rows.get(j * w + i).copied().unwrap_or(false) {
+                let mut r = [(0u32, 0.0f64); 4];
+                let mut len = 0;
                 for (ic, wi) in axis_weights(i, wc) {
                     for (jc, wj) in axis_weights(j, hc) {
                         if wi * wj > 0.0 {
-                            r.push(((jc * wc + ic) as u32, wi * wj));
+                            r[len] = ((jc * wc + ic) as u32, wi * wj);
+                            len += 1;
                         }
                     }
                 }
+                let r = &mut r[..len];
+                r.sort_unstable_by_key(|e| e.0);
+                for &(c, v) in &*r {
+                    p.cols.push(c);
+                    p.vals.push(T::from_f64(v));
+                }
             }
-            rows.push(r);
+            p.offsets.push(p.cols.len() as u32);
         }
     }
-    (Csr::from_rows(rows), wc, hc)
+    (p, wc, hc)
 }
 
 /// One level of the hierarchy.
@@ -266,8 +298,20 @@ impl<T: Real> Multigrid<T> {
         let n = w * h;
         let pinned: Vec<bool> = (0..n).map(|i| model.node_inv_mass[i] <= T::ZERO).collect();
         // The fine matrix, assembled only to form the coarse ones.
-        let mut rows: Vec<Vec<(u32, f64)>> =
-            (0..n).map(|i| vec![(i as u32, if pinned[i] { 1.0 } else { op.diag[i].to_f64() })]).collect();
+        let mut degree = vec![1usize; n];
+        model.springs.for_each(|a, b, _, _, _| {
+            if !(pinned[a] || pinned[b]) {
+                degree[a] += 1;
+                degree[b] += 1;
+            }
+        });
+        let mut rows: Vec<Vec<(u32, f64)>> = (0..n)
+            .map(|i| {
+                let mut r = Vec::with_capacity(degree[i]);
+                r.push((i as u32, if pinned[i] { 1.0 } else { op.diag[i].to_f64() }));
+                r
+            })
+            .collect();
         let beta = op.beta;
         model.springs.for_each(|a, b, k, _, c| {
             if !(pinned[a] || pinned[b]) {
@@ -517,5 +561,61 @@ fn gather_rows<T: Real>(m: &Csr<T>, rows: Range<usize>, v: &Vec3s<T>, out: [&mut
             sz += w * v.z[j];
         }
         (ox[k], oy[k], oz[k]) = (sx, sy, sz);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dense(m: &Csr<f64>, cols: usize) -> Vec<Vec<f64>> {
+        (0..m.rows())
+            .map(|i| {
+                let mut r = vec![0.0; cols];
+                let (c, v) = m.row(i);
+                for (&j, &x) in c.iter().zip(v) {
+                    r[j as usize] += x;
+                }
+                r
+            })
+            .collect()
+    }
+
+    #[test]
+    fn products_and_transposes_match_dense_ones() {
+        // A 5x5 grid's prolongation from 3x3, with one empty (pinned) row, and
+        // a matrix with repeated entries summed on assembly.
+        let mut pinned = vec![false; 25];
+        pinned[7] = true;
+        let (p, wc, hc) = prolongation::<f64>(5, 5, &pinned);
+        assert_eq!((wc, hc), (3, 3));
+        let pd = dense(&p, 9);
+        assert!(pd[7].iter().all(|&x| x == 0.0));
+        // Every other row's weights sum to one (bilinear interpolation).
+        for (i, r) in pd.iter().enumerate().filter(|(i, _)| *i != 7) {
+            assert!((r.iter().sum::<f64>() - 1.0).abs() < 1e-15, "row {i}");
+        }
+        let rows: Vec<Vec<(u32, f64)>> = (0..25u32)
+            .map(|i| vec![(i, 4.0 + i as f64), ((i + 5) % 25, -1.0), ((i + 5) % 25, -0.5), ((i * 7) % 25, 0.25)])
+            .collect();
+        let a = Csr::<f64>::from_rows(rows);
+        let ad = dense(&a, 25);
+        assert_eq!(ad[3][8], -1.5);
+        let ap = dense(&a.mul(&p, 9), 9);
+        let r = p.transpose(9);
+        let rd = dense(&r, 25);
+        for i in 0..25 {
+            for j in 0..9 {
+                assert_eq!(rd[j][i], pd[i][j]);
+                let want: f64 = (0..25).map(|k| ad[i][k] * pd[k][j]).sum();
+                assert!((ap[i][j] - want).abs() < 1e-12, "({i}, {j})");
+            }
+        }
+        // Rows come out with sorted, distinct columns.
+        for m in [&a, &p, &r, &a.mul(&p, 9)] {
+            for i in 0..m.rows() {
+                assert!(m.row(i).0.windows(2).all(|w| w[0] < w[1]));
+            }
+        }
     }
 }
