@@ -4,7 +4,7 @@
 Usage: scripts/study-table.py docs/study/*/accuracy.json
 
 Per scene: today's default (euler at its auto step), the two methods the
-study names ("accurate", "real time"), and projective BDF2 at the frame
+study names ("accurate", "real time"), and projective TR-BDF2 and BDF2 at the frame
 steps, with error, real-time factor and strain. The README's large-step
 tables are this script's output.
 """
@@ -12,6 +12,9 @@ import json
 import sys
 
 FRAMES = (30, 60, 120)
+
+# The projective schemes shown at the frame steps, the default first.
+SCHEMES = ("tr-bdf2", "bdf2")
 
 
 def label(m):
@@ -53,9 +56,13 @@ def scene_rows(d):
             )
         )
     solve = "multigrid" if d["scene"] == "cloth" else "direct"
-    for curve in d["integrators"]:
-        if curve["integrator"] != "projective" or curve["scheme"] != "bdf2" or curve["global_solve"] != solve:
-            continue
+    curves = [
+        c
+        for scheme in SCHEMES
+        for c in d["integrators"]
+        if c["integrator"] == "projective" and c["scheme"] == scheme and c["global_solve"] == solve
+    ]
+    for curve in curves:
         for p in curve["points_f32"]:
             frames = 1.0 / p["dt"]
             if p["skipped"] or min(abs(frames - f) for f in FRAMES) > 1e-6 * frames:

@@ -30,12 +30,12 @@ run_one() {
     --scheme tr-bdf2,bdf2 --global-solve multigrid,direct --iterations 1,3,10 ;;
   # Contact makes the drops chaotic: a finer reference does not converge, so one step is used.
   drop-3858) study "$1" --scene drop --size 3858 --reference-dt 2.5e-5 --reference-refinements 0 \
-    --scheme bdf2,backward-euler --global-solve direct --iterations 1,3,10 ;;
+    --scheme tr-bdf2,bdf2,backward-euler --global-solve direct --iterations 1,3,10 ;;
   drop-38233) study "$1" --scene drop --size 38233 --reference-dt 5e-5 --reference-refinements 0 \
-    --scheme bdf2 --global-solve direct --iterations 1,3,10 ;;
+    --scheme tr-bdf2,bdf2 --global-solve direct --iterations 1,3,10 ;;
   box-small | sphere-small | torus-small) study "$1" --scene "${1%-small}" --size small \
     --reference-dt 2.5e-5 --reference-refinements 0 \
-    --scheme bdf2,backward-euler --global-solve direct --iterations 1,3,10 ;;
+    --scheme tr-bdf2,bdf2,backward-euler --global-solve direct --iterations 1,3,10 ;;
   *)
     echo "unknown study $1" >&2
     exit 2
