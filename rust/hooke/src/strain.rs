@@ -5,9 +5,11 @@
 //!
 //! What counts as too far depends on the scene: the benchmark cloth keeps
 //! `k` fixed while its spacing shrinks, so near its pins the 200x200 cloth
-//! stretches to 2.5 times the rest length even with explicit Euler at its
-//! auto step (strain 1.5), the 50x50 one only by 10%. [`StrainLimit`] bounds
-//! each spring by what twice the whole scene's weight could stretch it.
+//! stretches to three times its rest length in the converged motion (the
+//! f64 RK4 reference at 1e-4 s: strain 0.96 at 0.2 s, 2.1 at 0.5 s, 0.19 at
+//! 1 s), the 50x50 one only by 10%. A fixed bound such as 50% would call
+//! the right answer unstable there, so [`StrainLimit`] bounds each spring by
+//! what twice the whole scene's weight could stretch it.
 
 use crate::model::{GridSprings, SpringParams, Springs};
 use crate::simd::multiversion;
