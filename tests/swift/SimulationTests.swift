@@ -1,3 +1,4 @@
+// Long: every exported capability has its case here, one to one with tests/kotlin/SimulationTest.kt.
 // The generated Swift bindings (module Hooke) against the release library, with XCTest on Linux.
 // The same cases as tests/kotlin/SimulationTest.kt. Run by tests/swift/run.sh (make test-swift).
 import Foundation

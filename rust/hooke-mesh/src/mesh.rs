@@ -1,3 +1,4 @@
+// Long: one type, its queries (edges, volumes, surface, topology) and its validation, with their tests.
 //! The tetrahedral mesh type and its topological and geometric queries.
 
 use crate::MeshError;
