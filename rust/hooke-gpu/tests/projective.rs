@@ -31,8 +31,14 @@ const SPREAD_FACTOR: f64 = 2.0;
 
 const FRAME: f64 = 1.0 / 60.0;
 
-/// The schemes with a device program (TR-BDF2 has none; a test below holds the refusal).
-const DEVICE_SCHEMES: [Scheme; 3] = [Scheme::BackwardEuler, Scheme::Bdf2, Scheme::Midpoint];
+/// The schemes with a device program, as `support` declares them (TR-BDF2
+/// has none; a test below holds its refusal).
+fn device_schemes() -> Vec<Scheme> {
+    Scheme::ALL
+        .into_iter()
+        .filter(|&s| hooke_gpu::support::check(chebyshev(s, 1), hooke_gpu::DeviceBackend::Gpu).is_ok())
+        .collect()
+}
 
 fn chebyshev(scheme: Scheme, iterations: u32) -> IntegratorKind {
     IntegratorKind::Projective(ProjectiveSettings {
@@ -158,7 +164,7 @@ fn weighted_iterations_agree_over_short_runs() {
     let scene = common::cloth(20, 20);
     let mut cases = Vec::new();
     for iterations in [1, 3, 4, 10, 30] {
-        for scheme in DEVICE_SCHEMES {
+        for scheme in device_schemes() {
             let kind = chebyshev(scheme, iterations);
             cases.push((describe(kind), compare(&gpu, "cloth 20x20", &scene, kind, &[(FRAME, 5)], None)));
         }
@@ -177,7 +183,7 @@ fn floor_contact_drag_and_history_agree() {
         ("thrown box d=3", thrown_box(3.0)),
         ("cloth 20x20 d=3", ClothSpec { drag: 3.0, ..ClothSpec::new(20, 20) }.build::<f32>().expect("cloth")),
     ] {
-        for scheme in DEVICE_SCHEMES {
+        for scheme in device_schemes() {
             let kind = chebyshev(scheme, 30);
             cases.push((format!("{name} {}", describe(kind)), compare(&gpu, name, &scene, kind, &[(FRAME, 5)], None)));
         }
@@ -219,7 +225,7 @@ fn a_dt_change_mid_run_agrees() {
         [("cloth 20x20", common::cloth(20, 20), 10, 3), ("thrown box", thrown_box(0.0), 30, 2)]
     {
         let legs = [(FRAME, steps), (1.0 / 90.0, steps), (FRAME, steps)];
-        for scheme in DEVICE_SCHEMES {
+        for scheme in device_schemes() {
             let kind = chebyshev(scheme, iterations);
             cases.push((format!("{name} {}", describe(kind)), compare(&gpu, name, &scene, kind, &legs, None)));
         }
@@ -256,7 +262,7 @@ fn an_undamped_cloth_agrees() {
     let Some(gpu) = common::gpu() else { return };
     let scene = ClothSpec { damping: 0.0, ..ClothSpec::new(20, 20) }.build::<f32>().expect("cloth");
     let mut cases = Vec::new();
-    for scheme in DEVICE_SCHEMES {
+    for scheme in device_schemes() {
         let kind = chebyshev(scheme, 10);
         cases.push((describe(kind), compare(&gpu, "cloth 20x20 c=0", &scene, kind, &[(FRAME, 10)], None)));
     }
@@ -299,14 +305,14 @@ fn long_runs_of_the_50x50_cloth_stay_within_the_cpus_spread() {
         &common::cloth(50, 50),
         &ClothSpec::new(50, 50).build::<f64>().expect("cloth"),
         60,
-        &DEVICE_SCHEMES,
+        &device_schemes(),
     );
 }
 
 #[test]
 fn long_runs_of_the_small_box_stay_within_the_cpus_spread() {
     let exact = hooke::TetSpec::shape(Shape::Box, Resolution::Small).build::<f64>().expect("box");
-    long_runs("box small", &box_small(), &exact, 30, &DEVICE_SCHEMES);
+    long_runs("box small", &box_small(), &exact, 30, &device_schemes());
 }
 
 /// The device's single step from each state of the CPU's own run, against

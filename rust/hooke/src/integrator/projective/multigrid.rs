@@ -51,9 +51,24 @@ impl<T: Real> Csr<T> {
         (&self.cols[a..b], &self.vals[a..b])
     }
 
+    /// An empty matrix with room for `rows` rows and `entries` entries, filled
+    /// row by row ([`Csr::end_row`]): the 700x500 cloth's hierarchy makes
+    /// millions of entries, and a vector per row spent as long in the
+    /// allocator as in the sums.
+    fn with_capacity(rows: usize, entries: usize) -> Self {
+        let mut offsets = Vec::with_capacity(rows + 1);
+        offsets.push(0);
+        Csr { offsets, cols: Vec::with_capacity(entries), vals: Vec::with_capacity(entries) }
+    }
+
+    /// Closes the row the entries pushed since the last call form.
+    fn end_row(&mut self) {
+        self.offsets.push(self.cols.len() as u32);
+    }
+
     /// From rows of (column, value) pairs, summing repeated columns (f64 accumulation).
     fn from_rows(rows: Vec<Vec<(u32, f64)>>) -> Self {
-        let mut m: Csr<T> = Csr { offsets: vec![0], cols: Vec::new(), vals: Vec::new() };
+        let mut m: Csr<T> = Csr::with_capacity(rows.len(), rows.iter().map(Vec::len).sum());
         for mut r in rows {
             r.sort_by_key(|e| e.0);
             let mut last: Option<u32> = None;
@@ -67,20 +82,17 @@ impl<T: Real> Csr<T> {
                     last = Some(c);
                 }
             }
-            m.offsets.push(m.cols.len() as u32);
+            m.end_row();
         }
         m
     }
 
-    /// `self · b` (b has `b_cols` columns), written row by row into one
-    /// buffer: the 700x500 cloth's hierarchy makes millions of entries, and a
-    /// vector per row spent as long in the allocator as in the sums.
+    /// `self · b` (b has `b_cols` columns).
     fn mul(&self, b: &Csr<T>, b_cols: usize) -> Csr<T> {
         let mut acc = vec![0.0f64; b_cols];
         let mut mark = vec![u32::MAX; b_cols];
         let mut touched: Vec<u32> = Vec::new();
-        let mut m: Csr<T> = Csr { offsets: Vec::with_capacity(self.rows() + 1), cols: Vec::new(), vals: Vec::new() };
-        m.offsets.push(0);
+        let mut m: Csr<T> = Csr::with_capacity(self.rows(), 0);
         for i in 0..self.rows() {
             touched.clear();
             let (ca, va) = self.row(i);
@@ -100,7 +112,7 @@ impl<T: Real> Csr<T> {
                 m.cols.push(j);
                 m.vals.push(T::from_f64(acc[j as usize]));
             }
-            m.offsets.push(m.cols.len() as u32);
+            m.end_row();
         }
         m
     }
@@ -232,10 +244,7 @@ fn axis_weights(i: usize, nc: usize) -> [(usize, f64); 2] {
 /// of `zero_rows` (pinned nodes) stay empty.
 fn prolongation<T: Real>(w: usize, h: usize, zero_rows: &[bool]) -> (Csr<T>, usize, usize) {
     let (wc, hc) = (w.div_ceil(2), h.div_ceil(2));
-    let mut p: Csr<T> =
-        Csr { offsets: Vec::with_capacity(w * h + 1), cols: Vec::with_capacity(4 * w * h), vals: Vec::new() };
-    p.vals.reserve(4 * w * h);
-    p.offsets.push(0);
+    let mut p: Csr<T> = Csr::with_capacity(w * h, 4 * w * h);
     for j in 0..h {
         for i in 0..w {
             if !zero_rows.get(j * w + i).copied().unwrap_or(false) {
@@ -256,7 +265,7 @@ fn prolongation<T: Real>(w: usize, h: usize, zero_rows: &[bool]) -> (Csr<T>, usi
                     p.vals.push(T::from_f64(v));
                 }
             }
-            p.offsets.push(p.cols.len() as u32);
+            p.end_row();
         }
     }
     (p, wc, hc)
@@ -297,7 +306,9 @@ impl<T: Real> Multigrid<T> {
         let start = Instant::now();
         let n = w * h;
         let pinned: Vec<bool> = (0..n).map(|i| model.node_inv_mass[i] <= T::ZERO).collect();
-        // The fine matrix, assembled only to form the coarse ones.
+        // The fine matrix, assembled only to form the coarse ones (once per
+        // hierarchy; its rows pre-sized, which measured faster than laying
+        // them end to end in one buffer).
         let mut degree = vec![1usize; n];
         model.springs.for_each(|a, b, _, _, _| {
             if !(pinned[a] || pinned[b]) {
