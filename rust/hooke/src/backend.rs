@@ -110,6 +110,12 @@ impl<'a, T> Out<'a, T> {
 /// The slices are indexed from the block's first node.
 pub type Update<'a, T> = dyn Fn(&mut Block, [&[T]; 3]) + Sync + 'a;
 
+/// What an integrator does in place with one finished block: rewrites its
+/// positions and velocities (the first two, indexed from the block's first
+/// node; no other node may be touched) from its accelerations, and returns
+/// the node-collider tests it made.
+pub type UpdateInPlace<'a, T> = dyn Fn(Range<usize>, [&mut [T]; 3], [&mut [T]; 3], [&[T]; 3]) -> u64 + Sync + 'a;
+
 /// An element-wise pass over blocks, with no force evaluation.
 pub type Pass<'a> = dyn Fn(&mut Block) + Sync + 'a;
 
@@ -232,6 +238,22 @@ pub trait Backend<T: Real>: Send {
     /// `update` once per block of them; each active node is in exactly one
     /// block, other nodes in none (their state stays as it is).
     fn eval(&mut self, model: &Model<T>, active: &ActiveSet, x: &Vec3s<T>, v: &Vec3s<T>, update: &Update<T>);
+
+    /// As [`Backend::eval`] at `(x, v)`, but `update` rewrites each block's
+    /// `x` and `v` in place: the backend hands a block over only once no
+    /// evaluation still reads its old values, so a step needs one state, not
+    /// two. Returns false, having done nothing, where the backend cannot keep
+    /// that promise for `model` (then use `eval` with a second state).
+    fn eval_in_place(
+        &mut self,
+        _model: &Model<T>,
+        _active: &ActiveSet,
+        _x: &mut Vec3s<T>,
+        _v: &mut Vec3s<T>,
+        _update: &UpdateInPlace<T>,
+    ) -> bool {
+        false
+    }
 
     /// Calls `f` once per block of `ranges` (sorted, disjoint: node or spring indices).
     fn pass(&mut self, ranges: &[Range<usize>], f: &Pass);

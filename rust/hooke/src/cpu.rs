@@ -4,7 +4,7 @@ use std::ops::Range;
 use std::time::{Duration, Instant};
 
 use crate::active::Chunks;
-use crate::backend::{Backend, Block, Pass, PhaseTimes, SharedTally, Update, Work};
+use crate::backend::{Backend, Block, Pass, PhaseTimes, SharedTally, Update, UpdateInPlace, Work};
 use crate::exec::{Exec, Team};
 use crate::force::list::{ListEval, ListMode};
 use crate::force::stencil::Stencil;
@@ -66,6 +66,8 @@ pub struct Cpu<T> {
     /// A grid model's springs as a list, for the list layouts (keyed by model version).
     grid_list: Option<(u64, SpringList<T>)>,
     min_parallel: usize,
+    /// Whether steps may update one state in place where the layout allows it.
+    in_place: bool,
     times: PhaseTimes,
 }
 
@@ -96,6 +98,7 @@ impl<T: Real> Cpu<T> {
             list: ListEval::default(),
             grid_list: None,
             min_parallel: crate::force::PAR_MIN_NODES,
+            in_place: true,
             times: PhaseTimes::default(),
         }
     }
@@ -104,6 +107,14 @@ impl<T: Real> Cpu<T> {
     /// [`crate::force::PAR_MIN_NODES`]); 0 always splits, as tests of the split do.
     pub fn with_min_parallel(mut self, nodes: usize) -> Self {
         self.min_parallel = nodes;
+        self
+    }
+
+    /// Whether [`Backend::eval_in_place`] runs where it can (the default) or
+    /// always declines, so steps use two states (for comparisons: the bits
+    /// are the same either way).
+    pub fn with_in_place(mut self, on: bool) -> Self {
+        self.in_place = on;
         self
     }
 
@@ -139,18 +150,11 @@ impl<T: Real> Backend<T> for Cpu<T> {
     }
 
     fn eval(&mut self, model: &Model<T>, active: &ActiveSet, x: &Vec3s<T>, v: &Vec3s<T>, update: &Update<T>) {
-        if active.is_empty() {
-            // Everything asleep or pinned: no force is needed.
-            self.times.evals += 1;
-            return;
-        }
-        let start = Instant::now();
-        let tally = SharedTally::default();
         // A forced stencil on a list model is refused when the backend is chosen; fall back here.
         let layout = self.layout_for(model).unwrap_or(Layout::Pairs);
-        match (&model.springs, layout) {
+        self.timed(active, |cpu, tally| match (&model.springs, layout) {
             (Springs::Grid(g), Layout::Stencil) => {
-                self.stencil.eval(&self.exec, model, g, active, x, v, update, &tally, self.min_parallel)
+                cpu.stencil.eval(&cpu.exec, model, g, active, x, v, update, tally, cpu.min_parallel)
             }
             (springs, layout) => {
                 let mode = match layout {
@@ -161,20 +165,36 @@ impl<T: Real> Backend<T> for Cpu<T> {
                 let list = match springs {
                     Springs::List(l) => l,
                     Springs::Grid(g) => {
-                        if self.grid_list.as_ref().is_none_or(|(ver, _)| *ver != model.version) {
-                            self.grid_list = Some((model.version, g.to_list()));
+                        if cpu.grid_list.as_ref().is_none_or(|(ver, _)| *ver != model.version) {
+                            cpu.grid_list = Some((model.version, g.to_list()));
                         }
-                        &self.grid_list.as_ref().expect("just set").1
+                        &cpu.grid_list.as_ref().expect("just set").1
                     }
                 };
-                self.list.eval(&self.exec, mode, model, list, active, x, v, update, &tally, self.min_parallel)
+                cpu.list.eval(&cpu.exec, mode, model, list, active, x, v, update, tally, cpu.min_parallel)
             }
+        });
+    }
+
+    /// The stencil reads no row after handing it over (each spring is
+    /// evaluated by its upper row); the spring lists gather from anywhere, so
+    /// they decline.
+    fn eval_in_place(
+        &mut self,
+        model: &Model<T>,
+        active: &ActiveSet,
+        x: &mut Vec3s<T>,
+        v: &mut Vec3s<T>,
+        update: &UpdateInPlace<T>,
+    ) -> bool {
+        let Springs::Grid(g) = &model.springs else { return false };
+        if !self.in_place || self.layout_for(model) != Ok(Layout::Stencil) {
+            return false;
         }
-        let total = start.elapsed();
-        let t = tally.total();
-        // Updates ran on every worker at once; count their wall share.
-        let integrate = Duration::from_nanos(t.update_ns / self.exec.workers() as u64).min(total);
-        self.times.add(PhaseTimes { force: total - integrate, integrate, evals: 1, work: t.work });
+        self.timed(active, |cpu, tally| {
+            cpu.stencil.eval_in_place(&cpu.exec, model, g, active, x, v, update, tally, cpu.min_parallel)
+        });
+        true
     }
 
     fn pass(&mut self, ranges: &[Range<usize>], f: &Pass) {
@@ -191,6 +211,26 @@ impl<T: Real> Backend<T> for Cpu<T> {
 
     fn take_times(&mut self) -> PhaseTimes {
         std::mem::take(&mut self.times)
+    }
+}
+
+impl<T: Real> Cpu<T> {
+    /// Runs one force evaluation, timing it and splitting the time between
+    /// forces and the updates the evaluation handed blocks to.
+    fn timed(&mut self, active: &ActiveSet, eval: impl FnOnce(&mut Self, &SharedTally)) {
+        if active.is_empty() {
+            // Everything asleep or pinned: no force is needed.
+            self.times.evals += 1;
+            return;
+        }
+        let start = Instant::now();
+        let tally = SharedTally::default();
+        eval(self, &tally);
+        let total = start.elapsed();
+        let t = tally.total();
+        // Updates ran on every worker at once; count their wall share.
+        let integrate = Duration::from_nanos(t.update_ns / self.exec.workers() as u64).min(total);
+        self.times.add(PhaseTimes { force: total - integrate, integrate, evals: 1, work: t.work });
     }
 }
 

@@ -1,4 +1,4 @@
-//! A running simulation: a scene, two states, an integrator and a backend.
+//! A running simulation: a scene, its state (two buffers where a step needs them), an integrator and a backend.
 //! The runaway check is in [`guard`], sleeping in [`sleep`].
 
 mod guard;
@@ -37,7 +37,8 @@ pub enum SimError {
     Device(String),
 }
 
-/// Steps a scene with a chosen integrator and backend, double-buffering the state.
+/// Steps a scene with a chosen integrator and backend, in place where both allow it, else
+/// between two state buffers.
 pub struct Simulation<T: Real> {
     scene: Scene<T>,
     states: [State<T>; 2],
@@ -198,14 +199,20 @@ impl<T: Real> Simulation<T> {
     /// with [`Simulation::check`], or use [`Simulation::run`], which checks
     /// once per frame.
     pub fn step(&mut self) {
-        let (a, b) = self.states.split_at_mut(1);
-        let (s_in, s_out) = if self.cur == 0 { (&a[0], &mut b[0]) } else { (&b[0], &mut a[0]) };
-        if !self.synced {
-            s_out.copy_from(s_in);
-            self.synced = true;
+        let (model, active, backend) = (&self.scene.model, &self.active, &mut *self.backend);
+        if self.integrator.step_in_place(model, active, backend, &mut self.states[self.cur], self.dt) {
+            // The other buffer now lags at the nodes a two-state step leaves out.
+            self.synced = false;
+        } else {
+            let (a, b) = self.states.split_at_mut(1);
+            let (s_in, s_out) = if self.cur == 0 { (&a[0], &mut b[0]) } else { (&b[0], &mut a[0]) };
+            if !self.synced {
+                s_out.copy_from(s_in);
+                self.synced = true;
+            }
+            self.integrator.step(model, active, backend, s_in, s_out, self.dt);
+            self.cur ^= 1;
         }
-        self.integrator.step(&self.scene.model, &self.active, &mut *self.backend, s_in, s_out, self.dt);
-        self.cur ^= 1;
         if self.sleep.is_some() {
             self.unchecked_steps += 1;
             if self.unchecked_steps >= self.steps_per_check() {

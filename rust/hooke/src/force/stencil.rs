@@ -7,11 +7,12 @@
 //! branches and vectorises; its order is fixed, so any band split gives the
 //! same bits.
 
+use std::cell::RefCell;
 use std::ops::Range;
-use std::sync::Mutex;
+use std::sync::{Mutex, MutexGuard};
 
 use super::{BLOCK_NODES, Terms, accel, specialised, spring_forces_into};
-use crate::backend::{SharedTally, Tally, Update};
+use crate::backend::{Block, Out, SharedTally, Tally, Update, UpdateInPlace};
 use crate::exec::Exec;
 use crate::model::GridSprings;
 use crate::simd::multiversion;
@@ -64,6 +65,28 @@ impl<T: Real> RowScratch<T> {
 #[derive(Default)]
 pub(crate) struct Stencil<T> {
     scratch: Vec<Mutex<RowScratch<T>>>,
+    held: Vec<Mutex<Held<T>>>,
+}
+
+/// Rows a band hands over only after every band has finished (in place): the
+/// two at each inner band edge, which the neighbouring band still reads.
+#[derive(Default)]
+pub(crate) struct Held<T> {
+    /// The rows, at most two at the band's top then two at its bottom.
+    rows: [Range<usize>; 2],
+    /// Their accelerations, `2 w` slots per edge.
+    acc: Vec3s<T>,
+}
+
+impl<T: Real> Held<T> {
+    fn fit(&mut self, w: usize, band: Range<usize>, first: bool, last: bool) {
+        if self.acc.len() != 4 * w {
+            self.acc = Vec3s::zeros(4 * w);
+        }
+        let top = if first { band.start..band.start } else { band.start..(band.start + 2).min(band.end) };
+        let bottom = if last { band.end..band.end } else { band.end.saturating_sub(2).max(top.end)..band.end };
+        self.rows = [top, bottom];
+    }
 }
 
 impl<T: Real> Stencil<T> {
@@ -80,18 +103,80 @@ impl<T: Real> Stencil<T> {
         tally: &SharedTally,
         min_parallel: usize,
     ) {
+        self.run(exec, model, g, active, x, v, update, tally, min_parallel, false);
+    }
+
+    /// The evaluation with each block's `x` and `v` rewritten in place by
+    /// `update`. Row `j` reads rows `j..j+3` only, so once a block's rows are
+    /// done nothing in its band reads them again; bands hold back the two rows
+    /// at each inner edge (their neighbour reads them) until all have finished.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn eval_in_place(
+        &mut self,
+        exec: &Exec,
+        model: &Model<T>,
+        g: &GridSprings<T>,
+        active: &ActiveSet,
+        x: &mut Vec3s<T>,
+        v: &mut Vec3s<T>,
+        update: &UpdateInPlace<T>,
+        tally: &SharedTally,
+        min_parallel: usize,
+    ) {
+        let (xp, vp): (*mut Vec3s<T>, *mut Vec3s<T>) = (x, v);
+        // SAFETY: `xo`/`vo` write a block's nodes only when it is handed over,
+        // and from then on the kernels never read those nodes (see above), so
+        // no node is read through `xr`/`vr` after it is written; blocks are
+        // disjoint, as in `eval`. The fields' lengths stay fixed throughout.
+        let (xo, vo) = unsafe { (Out::new(&mut *xp), Out::new(&mut *vp)) };
+        let (xr, vr) = unsafe { (&*xp, &*vp) };
+        let rewrite = |b: &mut Block, a: [&[T]; 3]| {
+            let r = b.range();
+            let [xs, vs] = b.split([&xo, &vo]);
+            let tests = update(r, xs, vs, a);
+            b.add_contact_tests(tests);
+        };
+        self.run(exec, model, g, active, xr, vr, &rewrite, tally, min_parallel, true);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn run(
+        &mut self,
+        exec: &Exec,
+        model: &Model<T>,
+        g: &GridSprings<T>,
+        active: &ActiveSet,
+        x: &Vec3s<T>,
+        v: &Vec3s<T>,
+        update: &Update<T>,
+        tally: &SharedTally,
+        min_parallel: usize,
+        in_place: bool,
+    ) {
         let n = g.w * g.h;
         let bands = if n < min_parallel { 1 } else { (exec.workers() * BANDS_PER_WORKER).min(g.h) };
         while self.scratch.len() < bands {
             self.scratch.push(Mutex::default());
         }
+        let hold = in_place && bands > 1;
+        if hold {
+            while self.held.len() < bands {
+                self.held.push(Mutex::default());
+            }
+        }
         let block_rows = (BLOCK_NODES / g.w).max(1);
         let terms = Terms::of(model);
-        let scratch = &self.scratch;
+        let (scratch, held) = (&self.scratch, &self.held);
+        let band_rows_of = |band: usize| g.h * band / bands..g.h * (band + 1) / bands;
         exec.run(bands, &|band| {
-            let rows = g.h * band / bands..g.h * (band + 1) / bands;
+            let rows = band_rows_of(band);
             let mut s = scratch[band].lock().unwrap_or_else(|e| e.into_inner());
-            let b = Band { model, g, active, x, v, rows, block_rows, update };
+            let held = hold.then(|| {
+                let mut h = held[band].lock().unwrap_or_else(|e| e.into_inner());
+                h.fit(g.w, rows.clone(), band == 0, band + 1 == bands);
+                h
+            });
+            let b = Band { model, g, active, x, v, rows, block_rows, update, held: held.map(RefCell::new) };
             #[cfg(target_arch = "x86_64")]
             let t = if super::stencil_avx512::applies::<T>() {
                 s.fit(g.w, block_rows, 2);
@@ -114,6 +199,20 @@ impl<T: Real> Stencil<T> {
             let t = band_rows(&b, &mut s, terms);
             tally.add(&t);
         });
+        if hold {
+            // Every band has finished reading: hand over the rows held back.
+            let mut t = Tally::default();
+            for h in &self.held[..bands] {
+                let h = h.lock().unwrap_or_else(|e| e.into_inner());
+                for (e, rows) in h.rows.iter().enumerate() {
+                    let off = 2 * g.w * e;
+                    let len = rows.len() * g.w;
+                    let acc = h.acc.components().map(|c| &c[off..off + len]);
+                    t.hand_over(update, active, rows.start * g.w..rows.end * g.w, acc);
+                }
+            }
+            tally.add(&t);
+        }
     }
 }
 
@@ -128,6 +227,8 @@ pub(super) struct Band<'a, T> {
     /// Rows per block handed to `update`.
     pub block_rows: usize,
     pub update: &'a Update<'a, T>,
+    /// In place on several bands: where the rows at the inner edges wait.
+    pub held: Option<RefCell<MutexGuard<'a, Held<T>>>>,
 }
 
 impl<T: Real> Band<'_, T> {
@@ -137,10 +238,38 @@ impl<T: Real> Band<'_, T> {
     }
 
     /// Hands the active nodes of rows `block_start..=j` (their accelerations
-    /// first in `acc`) to the update.
+    /// first in `acc`) to the update, keeping back the rows `held` names.
     pub(super) fn hand_off(&self, block_start: usize, j: usize, acc: [&[T]; 3], tally: &mut Tally) {
         let w = self.g.w;
-        tally.hand_over(self.update, self.active, block_start * w..(j + 1) * w, acc);
+        let block = block_start..j + 1;
+        let Some(held) = &self.held else {
+            tally.hand_over(self.update, self.active, block.start * w..block.end * w, acc);
+            return;
+        };
+        let mut held = held.borrow_mut();
+        let Held { rows: edges, acc: kept } = &mut **held;
+        let mut now = block.clone();
+        for (e, rows) in edges.iter().enumerate() {
+            let keep = rows.start.max(block.start)..rows.end.min(block.end);
+            if keep.is_empty() {
+                continue;
+            }
+            let (from, to) = ((keep.start - block.start) * w, 2 * w * e + (keep.start - rows.start) * w);
+            for (dst, src) in kept.components_mut().into_iter().zip(acc) {
+                dst[to..to + keep.len() * w].copy_from_slice(&src[from..from + keep.len() * w]);
+            }
+            // Held rows sit at the band's ends, so what is left stays one range.
+            if keep.start == now.start {
+                now.start = keep.end.min(now.end);
+            } else {
+                now.end = keep.start;
+            }
+        }
+        if !now.is_empty() {
+            let off = (now.start - block.start) * w;
+            let acc = acc.map(|c| &c[off..]);
+            tally.hand_over(self.update, self.active, now.start * w..now.end * w, acc);
+        }
     }
 
     /// Springs a band evaluates, counting the rows above it that it recomputes.

@@ -2,7 +2,7 @@
 
 use super::{Finish, Integrator, IntegratorKind, TestEquation, advance, comp};
 use crate::backend::{Backend, Out};
-use crate::lincomb::axpy;
+use crate::lincomb::{add_scaled, axpy};
 use crate::{ActiveSet, Model, Real, State};
 
 /// `v₁ = v₀ + dt a(x₀, v₀)`, `x₁ = x₀ + dt v₁`: first order, symplectic for
@@ -39,6 +39,33 @@ impl<T: Real> Integrator<T> for SymplecticEuler {
             b.add_contact_tests(tests);
         });
         advance(s_in, s_out, dt);
+    }
+
+    /// Each node's update reads only its own position, velocity and
+    /// acceleration, so it can overwrite them; the same sums in the same order
+    /// as `step`, so the same bits.
+    fn step_in_place(
+        &mut self,
+        model: &Model<T>,
+        active: &ActiveSet,
+        backend: &mut dyn Backend<T>,
+        state: &mut State<T>,
+        dt: T,
+    ) -> bool {
+        let fin = Finish::new(model, dt);
+        let stepped = backend.eval_in_place(model, active, &mut state.pos, &mut state.vel, &|r, x, v, a| {
+            for c in 0..3 {
+                add_scaled(v[c], dt, a[c]);
+                add_scaled(x[c], dt, v[c]);
+            }
+            fin.apply(r, x, v)
+        });
+        if stepped {
+            state.time += dt.to_f64();
+            state.step += 1;
+            state.accel_valid = false;
+        }
+        stepped
     }
 }
 

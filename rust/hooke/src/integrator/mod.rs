@@ -181,6 +181,21 @@ pub trait Integrator<T: Real>: Send {
         s_out: &mut State<T>,
         dt: T,
     );
+
+    /// Advances the active nodes of `state` by `dt` seconds, rewriting it in
+    /// place, where this integrator and `backend` can (the same bits as
+    /// [`Integrator::step`]). Returns false, having done nothing, where they
+    /// cannot; then step into a second state.
+    fn step_in_place(
+        &mut self,
+        _model: &Model<T>,
+        _active: &ActiveSet,
+        _backend: &mut dyn Backend<T>,
+        _state: &mut State<T>,
+        _dt: T,
+    ) -> bool {
+        false
+    }
 }
 
 /// What an implicit integrator's solver did: iterations and the cost of its factorisations.
