@@ -11,6 +11,7 @@ use crate::backend::{Backend, Engine, make_engine};
 use crate::config::{GlobalSolve, Integrator, MAX_STEPS_PER_FRAME, SceneConfig, Scheme, Vector3, check_solve};
 use crate::error::{HookeError, Result, guarded, guarded_or};
 use crate::gpu::gpu_error;
+use crate::timing::TimingWindow;
 
 /// The most steps one `step(frames)` call may take.
 pub const MAX_STEPS_PER_CALL: u64 = 10_000_000;
@@ -105,6 +106,34 @@ impl Simulation {
     /// `InvalidConfig` for more than `MAX_STEPS_PER_CALL` steps in one call.
     pub fn step(&self, frames: u32) -> Result<StepReport> {
         guarded("step", || self.lock()?.step(frames))
+    }
+
+    /// The apps' per-frame call: steps as `step(frames)`, records the call's
+    /// timings into `timing` as a frame that ended at `at_seconds` (the
+    /// caller's monotonic clock, s), and returns only the stepping's wall
+    /// time, ms (`steps × total_ms` of its report). The report stays behind
+    /// for `last_report()`. A record crossing the FFI costs tens of µs on the
+    /// JVM, a primitive well under one, so the overlay reads the report and
+    /// `timing.snapshot()` at its own, lower rate instead of every frame.
+    ///
+    /// # Errors
+    /// As `step`; a failed call records nothing.
+    pub fn advance(&self, frames: u32, timing: Arc<TimingWindow>, at_seconds: f64) -> Result<f64> {
+        guarded("advance", || {
+            // Recorded under the simulation's lock, so that a `reset` (and the
+            // caller's `timing.clear()` after it) orders after this frame.
+            let mut inner = self.lock()?;
+            let report = inner.step(frames)?;
+            timing.record_step(&report, at_seconds);
+            Ok(f64::from(report.steps) * report.total_ms)
+        })
+    }
+
+    /// The report of the latest `step` or `advance` call; null before the
+    /// first one and after `reset()`.
+    pub fn last_report(&self) -> Option<StepReport> {
+        // A copy of plain data: nothing here can panic.
+        self.read().last_report
     }
 
     /// Node positions, little-endian f32 `x, y, z` per node (12 bytes a node).
@@ -371,6 +400,8 @@ struct Inner {
     device: Option<DeviceSim>,
     /// On `gpu-hybrid`: where a failed evaluation leaves its cause.
     hybrid_errors: Option<ErrorSlot>,
+    /// What the latest successful `step` did (`Simulation::last_report`).
+    last_report: Option<StepReport>,
 }
 
 /// A `gpu` simulation and how far `Inner::sim`'s copy of its state is behind.
@@ -434,8 +465,17 @@ impl Inner {
         };
         let sim = hooke::Simulation::with_time_step(scene, kind, backend, time_step(config.dt))?;
         let base_stiffness = config.stiffness.unwrap_or_else(|| geometry.default_stiffness());
-        let mut inner =
-            Self { config, geometry, base_stiffness, frame_time, target_time: 0.0, sim, device: None, hybrid_errors };
+        let mut inner = Self {
+            config,
+            geometry,
+            base_stiffness,
+            frame_time,
+            target_time: 0.0,
+            sim,
+            device: None,
+            hybrid_errors,
+            last_report: None,
+        };
         inner.check_dt()?;
         if let Some(gpu) = gpu {
             inner.device = Some(device_sim(&gpu, &inner.sim)?);
@@ -532,7 +572,7 @@ impl Inner {
         let per_step = |d: Duration| if steps > 0 { d.as_secs_f64() * 1e3 / steps as f64 } else { 0.0 };
         let split = |d: Option<Duration>| d.map_or(f64::NAN, per_step);
         let seconds = wall.as_secs_f64();
-        Ok(StepReport {
+        let report = StepReport {
             steps: steps as u32,
             dt,
             force_ms: split(force),
@@ -550,7 +590,9 @@ impl Inner {
             realtime_factor: if steps > 0 && seconds > 0.0 { steps as f64 * dt / seconds } else { 0.0 },
             iterations: stats.map_or(0, |s| saturate(s.iterations)),
             linear_iterations: stats.map_or(0, |s| saturate(s.linear_iterations)),
-        })
+        };
+        self.last_report = Some(report);
+        Ok(report)
     }
 
     /// On `gpu`: brings `sim`'s state up to the device's (one readback).
@@ -594,6 +636,7 @@ impl Inner {
     fn reset(&mut self) -> Result<()> {
         self.sim.reset();
         self.target_time = 0.0;
+        self.last_report = None;
         self.push()
     }
 

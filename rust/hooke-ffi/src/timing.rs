@@ -11,7 +11,7 @@ use std::collections::VecDeque;
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use crate::error::guarded_or;
-use crate::{HookeError, Result};
+use crate::{HookeError, Result, StepReport};
 
 /// Frames in the overlay's window by default: two seconds at 60 Hz.
 pub const DEFAULT_TIMING_WINDOW: u32 = 120;
@@ -95,6 +95,20 @@ pub struct FrameTiming {
     pub render_ms: Option<f64>,
 }
 
+impl FrameTiming {
+    /// The frame one `Simulation.step` call made (it did not draw).
+    pub fn of_step(report: &StepReport) -> Self {
+        FrameTiming {
+            steps: u64::from(report.steps),
+            force_ms: report.force_ms,
+            integrate_ms: report.integrate_ms,
+            total_ms: report.total_ms,
+            dt: Some(report.dt),
+            render_ms: None,
+        }
+    }
+}
+
 /// What the overlay shows: the window's figures now.
 #[derive(Clone, Debug, PartialEq, uniffi::Record)]
 pub struct TimingSnapshot {
@@ -166,6 +180,10 @@ impl Frames {
         push(&mut self.simulated, cap, f.steps as f64 * f.dt.unwrap_or(f64::NAN));
     }
 
+    fn record_render(&mut self, cap: usize, render_ms: f64) {
+        push(&mut self.render, cap, render_ms);
+    }
+
     fn snapshot(&self, window: u32) -> Option<TimingSnapshot> {
         let v = |q: &VecDeque<f64>| q.iter().copied().collect::<Vec<f64>>();
         let totals = v(&self.total);
@@ -209,6 +227,12 @@ impl TimingWindow {
         // A panic while recording leaves plain numbers behind: still usable.
         self.frames.lock().unwrap_or_else(|p| p.into_inner())
     }
+
+    /// Records the frame `report`'s step call made, ended at `at_seconds`
+    /// (`Simulation::advance`, which catches panics around it).
+    pub(crate) fn record_step(&self, report: &StepReport, at_seconds: f64) {
+        self.lock().record(self.window as usize, &FrameTiming::of_step(report), at_seconds);
+    }
 }
 
 #[uniffi::export]
@@ -233,6 +257,12 @@ impl TimingWindow {
     /// Records one frame that ended at `at_seconds` (any monotonic clock, s).
     pub fn record(&self, frame: FrameTiming, at_seconds: f64) {
         guarded_or("TimingWindow::record", (), || self.lock().record(self.window as usize, &frame, at_seconds))
+    }
+
+    /// Records the renderer's submit time of one drawn frame, ms, on its own:
+    /// for frames stepped by `Simulation.advance`, which records no draw.
+    pub fn record_render(&self, render_ms: f64) {
+        guarded_or("TimingWindow::record_render", (), || self.lock().record_render(self.window as usize, render_ms))
     }
 
     /// Forgets every frame (a new scene, a reset).

@@ -3,7 +3,6 @@ package dev.hooke.core
 import dev.hooke.HookeException
 import dev.hooke.MethodChoice
 import dev.hooke.Simulation
-import dev.hooke.StepReport
 import java.nio.ByteBuffer
 import java.nio.ByteOrder
 import kotlin.math.sqrt
@@ -43,6 +42,9 @@ class SimulationSession(
     /** Sub-frames ([FramePacer.SUB_FRAME] s each) stepped since the scene was built or reset. */
     var subFrames: Long = 0
         private set
+
+    /** Frames stepped since the overlay last refreshed; at the limit, the next frame refreshes it. */
+    private var framesSinceRefresh = OVERLAY_EVERY_FRAMES
 
     init {
         if (!open(initial) && initial != Selection()) {
@@ -105,9 +107,16 @@ class SimulationSession(
         }
     }
 
-    fun start() = go(Action.START)
+    fun start() {
+        framesSinceRefresh = OVERLAY_EVERY_FRAMES
+        go(Action.START)
+    }
 
-    fun pause() = go(Action.PAUSE)
+    /** Pauses; the overlay shows the figures up to the last frame. */
+    fun pause() {
+        if (state.phase == Phase.RUNNING) refreshOverlay()
+        go(Action.PAUSE)
+    }
 
     /** Back to the scene's initial state (keeps the selection), [Phase.IDLE]. */
     fun reset() {
@@ -118,7 +127,7 @@ class SimulationSession(
             fail(ScreenError.of(e))
             return
         }
-        stats.clear()
+        clearStats()
         subFrames = 0
         update { it.copy(phase = Phase.IDLE, error = null, timing = null, scene = it.scene?.copy(simTime = 0.0)) }
     }
@@ -135,7 +144,7 @@ class SimulationSession(
             fail(ScreenError.of(e))
             return
         }
-        stats.clear()
+        clearStats()
         subFrames = 0
         update {
             it.copy(
@@ -164,7 +173,7 @@ class SimulationSession(
     /** The app left the screen: a running simulation pauses, and [onVisible] resumes it. */
     fun onHidden() {
         if (state.phase == Phase.RUNNING) {
-            go(Action.PAUSE)
+            pause()
             update { it.copy(pausedForBackground = true) }
         }
     }
@@ -172,35 +181,47 @@ class SimulationSession(
     fun onVisible() {
         if (state.pausedForBackground) {
             update { it.copy(pausedForBackground = false) }
-            if (state.phase == Phase.PAUSED) go(Action.START)
+            if (state.phase == Phase.PAUSED) start()
         }
     }
 
     /**
-     * One display frame: when running, steps the [pacer]'s number of sub-frames and records the
-     * timings. Returns the report, or null when not running or when the step failed (then
-     * [Phase.FAILED]).
+     * One display frame: when running, steps the [pacer]'s number of sub-frames, which the Rust
+     * core records into [stats]'s window. Returns the stepping's wall time, ms, or null when not
+     * running or when the step failed (then [Phase.FAILED]).
+     *
+     * The overlay's figures ([ScreenState.timing] and the scene's time, step and work) refresh on
+     * the first frame after a start (and each frame until there are figures), then every
+     * [OVERLAY_EVERY_FRAMES] frames (4 Hz at 60 Hz), and on pause: a text overlay reads no better at 60 Hz, and reading the window's snapshot and
+     * the step's report costs tens of µs on the JVM where a frame's step costs about one.
      */
-    fun frame(): StepReport? {
+    fun frame(): Double? {
         if (state.phase != Phase.RUNNING) return null
         val sim = simulation ?: return null
         val frames = pacer.frames
-        val report = try {
-            sim.step(frames.toUInt())
+        val stepMs = try {
+            sim.advance(frames.toUInt(), stats.frames, stats.secondsAt(nanoTime()))
         } catch (e: HookeException) {
             fail(ScreenError.of(e))
             return null
         }
         subFrames += frames
-        pacer.record(report.totalMs * report.steps.toDouble(), frames)
-        stats.record(report.forceMs, report.integrateMs, report.totalMs, report.steps.toLong(), nanoTime(), report.dt)
+        pacer.record(stepMs, frames)
+        // Until the overlay has figures, each frame looks for them.
+        if (++framesSinceRefresh >= OVERLAY_EVERY_FRAMES || state.timing == null) refreshOverlay()
+        return stepMs
+    }
+
+    /** The overlay's figures from the window and the last step's report (see [frame]). */
+    private fun refreshOverlay() {
+        framesSinceRefresh = 0
+        val report = simulation?.lastReport() ?: return
         update {
             it.copy(
                 timing = stats.snapshot(),
                 scene = it.scene?.copy(simTime = report.simTime, dt = report.dt, work = Work.of(report)),
             )
         }
-        return report
     }
 
     /**
@@ -259,7 +280,7 @@ class SimulationSession(
         }
         simulation?.close()
         simulation = sim
-        stats.clear()
+        clearStats()
         subFrames = 0
         pacer.reset()
         update {
@@ -271,12 +292,21 @@ class SimulationSession(
         return true
     }
 
+    /** Forgets the frames; the next frame's figures show at once. */
+    private fun clearStats() {
+        stats.clear()
+        framesSinceRefresh = OVERLAY_EVERY_FRAMES
+    }
+
     private inline fun update(change: (ScreenState) -> ScreenState) {
         state = change(state)
         listener(state)
     }
 
     companion object {
+        /** Display frames between refreshes of the overlay's figures: 4 Hz at 60 Hz. */
+        const val OVERLAY_EVERY_FRAMES = 15
+
         /** The scene's counts, time step and size (the diagonal of its bounding box, m). */
         fun sceneInfo(sim: Simulation): SceneInfo {
             val pos = ByteBuffer.wrap(sim.positionsBytes()).order(ByteOrder.LITTLE_ENDIAN).asFloatBuffer()

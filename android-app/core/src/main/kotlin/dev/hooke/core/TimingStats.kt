@@ -44,16 +44,19 @@ data class TimingSnapshot(
  * `TimingWindow` (the last [window] frames; the plot's history is the same window).
  *
  * Each frame is one `Simulation.step(frames)` call: its per-step means of force, integrate and
- * total ms, the steps it took and the wall-clock time it ended at. A frame that took no step
- * still counts for the FPS but adds no timing. One stepping thread records; [snapshot] may be
- * called from any thread (the Rust window locks) and hands out an immutable copy.
+ * total ms, the steps it took and the wall-clock time of the frame. A frame that took no step
+ * still counts for the FPS but adds no timing. `Simulation.advance` records a frame straight into
+ * [frames] inside Rust (nothing crosses the FFI for it); [record] is for frames stepped elsewhere.
+ * One stepping thread records; [snapshot] may be called from any thread (the Rust window locks)
+ * and hands out an immutable copy.
  */
 class TimingStats(val window: Int = defaultTimingWindow().toInt()) : AutoCloseable {
     init {
         require(window >= 2) { "window $window (>= 2)" }
     }
 
-    private val frames = TimingWindow(window.toUInt())
+    /** The Rust window the frames go into (`Simulation.advance(frames, this, at)`). */
+    val frames = TimingWindow(window.toUInt())
 
     /** The first frame's clock: times go to Rust as seconds since it, exact in a double. */
     @Volatile private var originNanos: Long? = null
@@ -68,9 +71,14 @@ class TimingStats(val window: Int = defaultTimingWindow().toInt()) : AutoCloseab
      */
     fun record(forceMs: Double, integrateMs: Double, totalMs: Double, steps: Long, atNanos: Long, dt: Double = Double.NaN) {
         require(steps >= 0) { "steps $steps" }
-        val origin = originNanos ?: atNanos.also { originNanos = it }
         val frame = FrameTiming(steps.toULong(), forceMs, integrateMs, totalMs, dt.takeIf { it.isFinite() }, null)
-        frames.record(frame, (atNanos - origin) / 1e9)
+        frames.record(frame, secondsAt(atNanos))
+    }
+
+    /** The window's time of the wall clock [atNanos] (System.nanoTime): seconds since the first frame. */
+    fun secondsAt(atNanos: Long): Double {
+        val origin = originNanos ?: atNanos.also { originNanos = it }
+        return (atNanos - origin) / 1e9
     }
 
     /** Forgets everything (a new scene, a reset). */

@@ -61,7 +61,11 @@ class SimulationSessionTest {
 
     /** Frames until one takes a step (projective steps 1/60 s, ten of the session's sub-frames). */
     private fun SimulationSession.steppingFrame(): StepReport {
-        repeat(20) { frame()?.let { if (it.steps > 0u) return it } ?: throw AssertionError("not running: ${state.error}") }
+        repeat(20) {
+            frame() ?: throw AssertionError("not running: ${state.error}")
+            val r = simulation!!.lastReport()!!
+            if (r.steps > 0u) return r
+        }
         throw AssertionError("no step in 20 frames")
     }
 
@@ -86,7 +90,17 @@ class SimulationSessionTest {
             s.start()
             assertEquals(Phase.RUNNING, s.state.phase)
             var steps = 0L
-            repeat(3) { steps += s.frame()!!.steps.toLong() }
+            repeat(3) {
+                val stepMs = s.frame()!!
+                val r = s.simulation!!.lastReport()!!
+                assertEquals(r.steps.toDouble() * r.totalMs, stepMs, 1e-12)
+                steps += r.steps.toLong()
+            }
+            // The overlay showed the first frame's figures at once, and holds them between refreshes.
+            assertEquals(1, s.state.timing!!.frames)
+            // A pause shows the figures up to the last frame.
+            s.pause()
+            assertEquals(Phase.PAUSED, s.state.phase)
             val t = s.state.timing!!
             assertEquals(3, t.frames)
             assertEquals(steps, t.steps)
@@ -98,8 +112,6 @@ class SimulationSessionTest {
             // Each display frame steps the pacer's sub-frames of 1/600 s.
             assertTrue("${s.subFrames}", s.subFrames >= 3)
             assertEquals(s.subFrames * FramePacer.SUB_FRAME, s.state.scene!!.simTime, scene.dt / 2 + 1e-9)
-            s.pause()
-            assertEquals(Phase.PAUSED, s.state.phase)
             assertNull(s.frame())
             s.start()
             val before = s.subFrames
@@ -115,6 +127,22 @@ class SimulationSessionTest {
             // The listener heard each change, ending with the one on screen.
             assertEquals(s.state, states.last())
             assertEquals(listOf(Phase.RUNNING, Phase.PAUSED, Phase.RUNNING, Phase.IDLE), states.map { it.phase }.distinctAdjacent().drop(1))
+        }
+    }
+
+    @Test fun theOverlayRefreshesEveryFifteenFramesWhileEveryFrameIsRecorded() {
+        session().use { s ->
+            s.start()
+            val shown = ArrayList<Int>()
+            repeat(1 + 2 * SimulationSession.OVERLAY_EVERY_FRAMES) {
+                assertNotNull(s.frame())
+                shown += s.state.timing!!.frames
+            }
+            val every = SimulationSession.OVERLAY_EVERY_FRAMES
+            assertEquals(List(every) { 1 } + List(every) { 1 + every } + listOf(30), shown) // the window holds 30
+            // The window itself holds every frame that stepped (the session's window is 30).
+            assertEquals(30, s.stats.snapshot()!!.frames)
+            assertEquals(s.simulation!!.lastReport()!!.simTime, s.state.scene!!.simTime, 0.0)
         }
     }
 
@@ -159,6 +187,7 @@ class SimulationSessionTest {
             assertEquals(s.simulation!!.dt(), s.state.scene!!.dt, 0.0)
             assertEquals(0.0, s.state.scene!!.simTime, 0.0)
             while (s.subFrames < 600) assertNotNull("at ${s.subFrames}: ${s.state.error}", s.frame()) // a second stays stable
+            s.pause()
             assertEquals(s.subFrames * FramePacer.SUB_FRAME, s.state.scene!!.simTime, e.suggestedDt / 2 + 1e-9)
         }
     }
