@@ -2,7 +2,9 @@
 //! call's timings into a `TimingWindow` inside Rust, and returns only the stepping's wall time;
 //! `last_report` hands out the report that `step` would have returned.
 
-use hooke_ffi::{Backend, FrameTiming, HookeError, Integrator, ModelKind, SceneConfig, Simulation, StepReport, TimingWindow};
+use hooke_ffi::{
+    Backend, FrameTiming, HookeError, Integrator, ModelKind, SceneConfig, Simulation, StepReport, TimingWindow,
+};
 
 fn cloth(resolution: &str) -> SceneConfig {
     let mut config = SceneConfig::new(ModelKind::Cloth, resolution, Integrator::Euler, Backend::Serial);
@@ -24,7 +26,9 @@ fn the_window_records_exactly_the_frames_advance_stepped() {
         reports.push(report);
         // A plain step is not a frame of the window (but is the latest report).
         let plain = sim.step(0).unwrap();
-        assert_eq!(sim.last_report(), Some(plain));
+        // (Compared by fields: the energy is NaN with reporting off.)
+        let latest = sim.last_report().unwrap();
+        assert_eq!((latest.steps, latest.sim_time, latest.dt), (plain.steps, plain.sim_time, plain.dt));
     }
     let s = window.snapshot().unwrap();
     assert_eq!(s.frames, 5, "every advance call is a frame, stepping or not");
