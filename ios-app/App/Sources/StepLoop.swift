@@ -193,7 +193,7 @@ final class StepWorker {
     }
 
     /// The session's snapshot to the main actor (when it changed since the last one sent).
-    func publish() { send(session.snapshot) }
+    func publish() { send(session.refreshedSnapshot()) }
 
     /// After `settled`'s caller's earlier work: reports, then resumes it on the main actor.
     func settle(_ done: CheckedContinuation<Void, Never>) {
@@ -210,12 +210,16 @@ final class StepWorker {
 
     /// One display frame: a step when running, a draw (also while paused, so the camera still
     /// turns), and a snapshot about 15 times a second or at once when the phase changed.
+    /// The statistics and report are read only for the snapshots sent (see `tick`'s `refresh`).
     fileprivate func frame(forcePublish: Bool) {
-        let snap = session.tick(at: CACurrentMediaTime(), renderMs: lastRenderMs)
+        let due = forcePublish || framesSincePublish + 1 >= 4
+        let snap = session.tick(at: CACurrentMediaTime(), renderMs: lastRenderMs, refresh: due)
         draw()
         framesSincePublish += 1
-        if forcePublish || framesSincePublish >= 4 || snap.state.phase != published?.state.phase {
+        if due {
             send(snap)
+        } else if snap.state.phase != published?.state.phase {
+            send(session.refreshedSnapshot())
         }
     }
 

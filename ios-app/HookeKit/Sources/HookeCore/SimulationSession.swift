@@ -244,30 +244,46 @@ public final class SimulationSession: @unchecked Sendable {
         }
     }
 
-    /// One display frame at `time` (s, monotonic): when running, steps `frames` frames and
-    /// records the timings (`renderMs`: the last frame's renderer submit time, if it drew);
-    /// a blow-up or other error moves to `failed`. Not running: nothing.
+    /// One display frame at `time` (s, monotonic): when running, steps `frames` frames, which the
+    /// Rust core records into the statistics' window (`renderMs`: the last frame's renderer submit
+    /// time, if it drew); a blow-up or other error moves to `failed`. Not running: nothing.
+    /// `refresh` false leaves the statistics' figures and `lastReport` as they were (the frame is
+    /// still recorded): the app refreshes them only for the snapshots it publishes, since reading
+    /// them costs more than the step's crossing.
     ///
     /// The step runs outside the session's lock, so actions from the main actor never wait
     /// for a long frame; a result that an action overtook (pause, reset, a swap, a new model)
-    /// is dropped rather than recorded against the new state.
+    /// is not shown (a new model's statistics are a new window, so its frames never mix in).
     @discardableResult
-    public func tick(frames: UInt32 = 1, at time: TimeInterval, renderMs: Double? = nil) -> SessionSnapshot {
-        let started: (Simulation, UInt64)? = locked {
+    public func tick(frames: UInt32 = 1, at time: TimeInterval, renderMs: Double? = nil,
+                     refresh: Bool = true) -> SessionSnapshot {
+        let started: (Simulation, TimingWindow, UInt64)? = locked {
             guard state.phase == .running, let sim = simulation else { return nil }
-            return (sim, generation)
+            return (sim, statistics.windowForRecording(), generation)
         }
-        guard let (sim, seen) = started else { return snapshot }
-        let result = Result { try sim.step(frames: frames) }
+        guard let (sim, window, seen) = started else { return snapshot }
+        let result = Result { () throws -> Double in
+            if let ms = renderMs { window.recordRender(renderMs: ms) }
+            return try sim.advance(frames: frames, timing: window, atSeconds: time)
+        }
         return locked {
             guard generation == seen, state.phase == .running else { return snapshotUnlocked() }
             switch result {
-            case let .success(report):
-                lastReport = report
-                statistics.record(TimingSample(report, renderMs: renderMs), at: time)
+            case .success:
+                if refresh { refreshUnlocked() }
             case let .failure(error):
                 state.phase = .failed(ScreenError(error))
+                refreshUnlocked()
             }
+            return snapshotUnlocked()
+        }
+    }
+
+    /// The snapshot with the statistics and the last report read afresh (after ticks that did
+    /// not refresh them).
+    public func refreshedSnapshot() -> SessionSnapshot {
+        locked {
+            refreshUnlocked()
             return snapshotUnlocked()
         }
     }
@@ -287,6 +303,11 @@ public final class SimulationSession: @unchecked Sendable {
             generation &+= 1
             return try body()
         }
+    }
+
+    private func refreshUnlocked() {
+        statistics.refresh()
+        lastReport = simulation?.lastReport()
     }
 
     private func snapshotUnlocked() -> SessionSnapshot {
@@ -311,7 +332,9 @@ public final class SimulationSession: @unchecked Sendable {
     @discardableResult
     private func build(_ selection: Selection, dt: Double?, method: MethodChoice?, failing: Bool) -> Bool {
         simulation = nil
-        statistics.clear()
+        // A new window, not a cleared one: a frame of the old simulation still in flight goes
+        // into the old window.
+        statistics = TimingStatistics(window: statistics.window)
         lastReport = nil
         do {
             let sim = try Simulation(config: selection.config(dt: dt))

@@ -47,7 +47,8 @@ public struct TimingStatistics: Equatable, Sendable {
     public let window: Int
     /// The Rust window; copied before a write when another copy of this value shares it.
     private var frames: TimingWindow
-    /// The figures after the last change (one FFI call per frame, not one per figure read).
+    /// The figures as of the last `record`, `clear` or `refresh` (one FFI call then, not one per
+    /// figure read).
     public private(set) var snapshot: TimingSnapshot?
 
     /// `window` frames (default: the Rust core's, 120: two seconds at 60 Hz; at least 2).
@@ -69,6 +70,19 @@ public struct TimingStatistics: Equatable, Sendable {
         frames.record(frame: FrameTiming(steps: UInt64(sample.steps), forceMs: sample.forceMs,
                                          integrateMs: sample.integrateMs, totalMs: sample.totalMs,
                                          dt: sample.dt, renderMs: sample.renderMs), atSeconds: time)
+        snapshot = frames.snapshot()
+    }
+
+    /// The window for `Simulation.advance` to record a frame into inside Rust (nothing crosses
+    /// the FFI for it); `refresh()` then brings `snapshot` up to date. Copies of this value share
+    /// the window but read only their own `snapshot`, so they do not see those frames.
+    public mutating func windowForRecording() -> TimingWindow {
+        unique()
+        return frames
+    }
+
+    /// `snapshot` from the frames recorded so far.
+    public mutating func refresh() {
         snapshot = frames.snapshot()
     }
 

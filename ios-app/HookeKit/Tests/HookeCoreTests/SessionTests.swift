@@ -9,6 +9,7 @@ final class SessionTests: XCTestCase {
     static let allTests = [
         ("testBackendsAreProbedWithReasons", testBackendsAreProbedWithReasons),
         ("testStartPauseResetAndTicks", testStartPauseResetAndTicks),
+        ("testTicksThatDoNotRefreshStillRecordEveryFrame", testTicksThatDoNotRefreshStillRecordEveryFrame),
         ("testSwapsKeepTheStateAndModelChangesRebuild", testSwapsKeepTheStateAndModelChangesRebuild),
         ("testUnavailableBackendIsRefusedWithItsReason", testUnavailableBackendIsRefusedWithItsReason),
         ("testBackgroundPausesAndForegroundResumes", testBackgroundPausesAndForegroundResumes),
@@ -53,6 +54,27 @@ final class SessionTests: XCTestCase {
             snap = s.tick(at: clock)
         }
         return snap
+    }
+
+    func testTicksThatDoNotRefreshStillRecordEveryFrame() throws {
+        let s = SimulationSession(selection: .standard, backends: backends, statisticsWindow: 8, methods: .none)
+        s.start()
+        let first = tick(s)
+        XCTAssertEqual(first.statistics.history.count, 1)
+        let report = try XCTUnwrap(first.lastReport)
+        // As the app's loop does between the snapshots it publishes: the frames go into the
+        // window inside Rust, and the figures shown stay as they were.
+        for _ in 0..<3 {
+            clock += 1.0 / 64
+            let snap = s.tick(at: clock, renderMs: 2.5, refresh: false)
+            XCTAssertEqual(snap.statistics, first.statistics)
+            XCTAssertEqual(snap.lastReport?.simTime, report.simTime)
+        }
+        let now = s.refreshedSnapshot()
+        XCTAssertEqual(now.statistics.history.count, 4)
+        XCTAssertEqual(now.statistics.fps, 64)
+        XCTAssertEqual(now.statistics.renderMs?.count, 3)
+        XCTAssertGreaterThan(try XCTUnwrap(now.lastReport).simTime, report.simTime)
     }
 
     func testBackendsAreProbedWithReasons() {
