@@ -111,10 +111,10 @@ impl<'a, T> Out<'a, T> {
 pub type Update<'a, T> = dyn Fn(&mut Block, [&[T]; 3]) + Sync + 'a;
 
 /// What an integrator does in place with one finished block: rewrites its
-/// positions and velocities (the first two, indexed from the block's first
-/// node; no other node may be touched) from its accelerations, and returns
-/// the node-collider tests it made.
-pub type UpdateInPlace<'a, T> = dyn Fn(Range<usize>, [&mut [T]; 3], [&mut [T]; 3], [&[T]; 3]) -> u64 + Sync + 'a;
+/// positions and velocities (the two mutable fields, indexed from the block's
+/// first node; no other node may be touched) from its accelerations. The
+/// block splits the integrator's own outputs, as in [`Update`].
+pub type UpdateInPlace<'a, T> = dyn Fn(&mut Block, [&mut [T]; 3], [&mut [T]; 3], [&[T]; 3]) + Sync + 'a;
 
 /// An element-wise pass over blocks, with no force evaluation.
 pub type Pass<'a> = dyn Fn(&mut Block) + Sync + 'a;

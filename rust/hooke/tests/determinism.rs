@@ -113,7 +113,7 @@ fn tet_bodies_fall_bounce_and_stay_above_the_floor() {
 }
 
 #[test]
-fn euler_in_place_gives_the_bits_of_two_states() {
+fn steps_in_place_give_the_bits_of_two_states() {
     use hooke::model::Floor;
     use hooke::{ActiveSet, Vec3s};
     // The paper cloth, and one that drags, falls onto a floor and sleeps; on
@@ -123,24 +123,26 @@ fn euler_in_place_gives_the_bits_of_two_states() {
     floored.model.floor = Some(Floor { height: -0.3, restitution: 0.2, friction: 0.4 });
     let scenes =
         [ClothSpec::new(40, 64).build::<f32>().unwrap(), floored, ClothSpec::new(33, 9).build::<f32>().unwrap()];
-    for (i, scene) in scenes.iter().enumerate() {
-        let two_states = run(scene, IntegratorKind::Euler, Box::new(Cpu::serial().with_in_place(false)), steps());
-        for threads in [1, 2, 3, 5] {
-            let cpu = Cpu::threads(threads).unwrap().with_min_parallel(0);
-            let in_place = run(scene, IntegratorKind::Euler, Box::new(cpu), steps());
-            assert!(same_bits(&two_states, &in_place), "scene {i}, {threads} threads: in place differs");
+    // Euler steps its state in place, RK4 its middle stages.
+    for kind in [IntegratorKind::Euler, IntegratorKind::Rk4] {
+        for (i, scene) in scenes.iter().enumerate() {
+            let two_states = run(scene, kind, Box::new(Cpu::serial().with_in_place(false)), steps());
+            for threads in [1, 2, 3, 5] {
+                let cpu = Cpu::threads(threads).unwrap().with_min_parallel(0);
+                let in_place = run(scene, kind, Box::new(cpu), steps());
+                assert!(same_bits(&two_states, &in_place), "{kind:?}, scene {i}, {threads} threads: in place differs");
+            }
+            let serial = run(scene, kind, Box::new(Cpu::serial()), steps());
+            assert!(same_bits(&two_states, &serial), "{kind:?}, scene {i}, serial: in place differs");
         }
-        let serial = run(scene, IntegratorKind::Euler, Box::new(Cpu::serial()), steps());
-        assert!(same_bits(&two_states, &serial), "scene {i}, serial: in place differs");
     }
     // Only the stencil takes the in-place path; a list layout declines.
     let model = &scenes[0].model;
     let active = ActiveSet::all(model);
     let (mut x, mut v) = (scenes[0].initial.pos.clone(), Vec3s::zeros(model.node_inv_mass.len()));
     let nodes = std::sync::atomic::AtomicUsize::new(0);
-    let count = |r: std::ops::Range<usize>, _: [&mut [f32]; 3], _: [&mut [f32]; 3], _: [&[f32]; 3]| {
-        nodes.fetch_add(r.len(), std::sync::atomic::Ordering::Relaxed);
-        0
+    let count = |b: &mut hooke::Block, _: [&mut [f32]; 3], _: [&mut [f32]; 3], _: [&[f32]; 3]| {
+        nodes.fetch_add(b.len(), std::sync::atomic::Ordering::Relaxed);
     };
     assert!(Cpu::threads(3).unwrap().with_min_parallel(0).eval_in_place(model, &active, &mut x, &mut v, &count));
     assert_eq!(nodes.load(std::sync::atomic::Ordering::Relaxed), active.node_count(), "each active node once");

@@ -131,10 +131,12 @@ impl<T: Real> Stencil<T> {
         let (xo, vo) = unsafe { (Out::new(&mut *xp), Out::new(&mut *vp)) };
         let (xr, vr) = unsafe { (&*xp, &*vp) };
         let rewrite = |b: &mut Block, a: [&[T]; 3]| {
-            let r = b.range();
+            // The update gets its own block over the same nodes for its outputs:
+            // `xo`/`vo` are this function's, so it cannot split them twice.
+            let mut own = Block::new(b.range());
             let [xs, vs] = b.split([&xo, &vo]);
-            let tests = update(r, xs, vs, a);
-            b.add_contact_tests(tests);
+            update(&mut own, xs, vs, a);
+            b.add_contact_tests(own.contact_tests());
         };
         self.run(exec, model, g, active, xr, vr, &rewrite, tally, min_parallel, true);
     }

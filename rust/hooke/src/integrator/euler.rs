@@ -53,12 +53,13 @@ impl<T: Real> Integrator<T> for SymplecticEuler {
         dt: T,
     ) -> bool {
         let fin = Finish::new(model, dt);
-        let stepped = backend.eval_in_place(model, active, &mut state.pos, &mut state.vel, &|r, x, v, a| {
+        let stepped = backend.eval_in_place(model, active, &mut state.pos, &mut state.vel, &|b, x, v, a| {
             for c in 0..3 {
                 add_scaled(v[c], dt, a[c]);
                 add_scaled(x[c], dt, v[c]);
             }
-            fin.apply(r, x, v)
+            let tests = fin.apply(b.range(), x, v);
+            b.add_contact_tests(tests);
         });
         if stepped {
             state.time += dt.to_f64();

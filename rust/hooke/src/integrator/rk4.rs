@@ -5,14 +5,15 @@ use crate::backend::{Backend, Out};
 use crate::{ActiveSet, Model, Real, State, Vec3s};
 
 /// Classic RK4 on (x, v). Fourth order; stable on the imaginary axis for
-/// `dt < 2√2/ω_max`. Stage states ping-pong between two scratch states so a
-/// stage never writes what its evaluation reads.
+/// `dt < 2√2/ω_max`. Stages 2 and 3 write the next stage over their own where
+/// the backend evaluates in place (the stencil), else into a second scratch
+/// state, so a stage never writes what its evaluation still reads.
 ///
 /// The weighted slope sums are folded into the output state as the stages
 /// go: with `vᵢ = v₀ + cᵢ dt aᵢ₋₁`, the position update
 /// `dt/6 (v₁ + 2v₂ + 2v₃ + v₄)` is `dt v₀ + dt²/6 (a₁ + a₂ + a₃)`, so no
-/// velocity sum is kept and no separate sum arrays are streamed: eight node
-/// arrays in all instead of ten.
+/// velocity sum is kept and no separate sum arrays are streamed: six node
+/// arrays in all with stages in place, eight without, instead of ten.
 #[derive(Clone, Debug, Default)]
 pub struct Rk4<T> {
     x1: Vec3s<T>,
@@ -38,7 +39,7 @@ impl<T: Real> Integrator<T> for Rk4<T> {
         let n = s_in.node_count();
         s_out.match_shape(s_in);
         let Rk4 { x1, v1, x2, v2 } = self;
-        fit(&mut [&mut *x1, &mut *v1, &mut *x2, &mut *v2], n);
+        fit(&mut [&mut *x1, &mut *v1], n);
         let half = dt * T::from_f64(0.5);
         let sixth = dt / T::from_f64(6.0);
         let third = dt / T::from_f64(3.0);
@@ -66,33 +67,60 @@ impl<T: Real> Integrator<T> for Rk4<T> {
         }
         active.hold_fixed(x0, x1);
         active.hold_fixed(v0, v1);
-        // Stages 2 and 3: evaluate at `input`, write the next stage to `output`.
-        for (stage, step) in [(2, half), (3, dt)] {
-            let (xin, vin, xout, vout) =
-                if stage == 2 { (&*x1, &*v1, &mut *x2, &mut *v2) } else { (&*x2, &*v2, &mut *x1, &mut *v1) };
-            let (xs, vs) = (Out::new(xout), Out::new(vout));
+        // Stages 2 and 3: evaluate at the stage, write the next one over it in
+        // place where the backend can (x₂ = x₀ + h v, v₂ = v₀ + h a read only the
+        // node's own values), else into the other stage pair.
+        let mut stage_in_x1 = true;
+        for step in [half, dt] {
             let (xo, vo) = (Out::new(&mut s_out.pos), Out::new(&mut s_out.vel));
-            backend.eval(model, active, xin, vin, &|b, a| {
+            let (xs, vs, xt, vt) = if stage_in_x1 {
+                (&mut *x1, &mut *v1, &mut *x2, &mut *v2)
+            } else {
+                (&mut *x2, &mut *v2, &mut *x1, &mut *v1)
+            };
+            let in_place = backend.eval_in_place(model, active, xs, vs, &|b, xs, vs, a| {
                 let r = b.range();
-                let [xs, vs, xo, vo] = b.split([&xs, &vs, &xo, &vo]);
+                let [xo, vo] = b.split([&xo, &vo]);
                 for c in 0..3 {
-                    let (x0, v0, vin) = (&comp(x0, c)[r.clone()], &comp(v0, c)[r.clone()], &comp(vin, c)[r.clone()]);
+                    let (x0, v0) = (&comp(x0, c)[r.clone()], &comp(v0, c)[r.clone()]);
                     let (xs, vs, xo, vo, a) = (&mut *xs[c], &mut *vs[c], &mut *xo[c], &mut *vo[c], a[c]);
                     for i in 0..r.len() {
-                        xs[i] = x0[i] + step * vin[i];
+                        xs[i] = x0[i] + step * vs[i];
                         vs[i] = v0[i] + step * a[i];
                         xo[i] += dt2_6 * a[i];
                         vo[i] += third * a[i];
                     }
                 }
             });
-            active.hold_fixed(x0, xout);
-            active.hold_fixed(v0, vout);
+            if in_place {
+                continue;
+            }
+            fit(&mut [&mut *xt, &mut *vt], n);
+            let (xin, vin) = (&*xs, &*vs);
+            let (xto, vto) = (Out::new(&mut *xt), Out::new(&mut *vt));
+            backend.eval(model, active, xin, vin, &|b, a| {
+                let r = b.range();
+                let [xt, vt, xo, vo] = b.split([&xto, &vto, &xo, &vo]);
+                for c in 0..3 {
+                    let (x0, v0, vin) = (&comp(x0, c)[r.clone()], &comp(v0, c)[r.clone()], &comp(vin, c)[r.clone()]);
+                    let (xt, vt, xo, vo, a) = (&mut *xt[c], &mut *vt[c], &mut *xo[c], &mut *vo[c], a[c]);
+                    for i in 0..r.len() {
+                        xt[i] = x0[i] + step * vin[i];
+                        vt[i] = v0[i] + step * a[i];
+                        xo[i] += dt2_6 * a[i];
+                        vo[i] += third * a[i];
+                    }
+                }
+            });
+            active.hold_fixed(x0, xt);
+            active.hold_fixed(v0, vt);
+            stage_in_x1 = !stage_in_x1;
         }
-        // Stage 4 at (x1, v1) completes the velocity sum; then the finishing step.
+        let (x4, v4) = if stage_in_x1 { (&*x1, &*v1) } else { (&*x2, &*v2) };
+        // Stage 4 completes the velocity sum; then the finishing step.
         let fin = Finish::new(model, dt);
         let (xo, vo) = (Out::new(&mut s_out.pos), Out::new(&mut s_out.vel));
-        backend.eval(model, active, &*x1, &*v1, &|b, a| {
+        backend.eval(model, active, x4, v4, &|b, a| {
             let r = b.range();
             let [xo, vo] = b.split([&xo, &vo]);
             for c in 0..3 {
