@@ -111,8 +111,8 @@ impl<T: Real> Cpu<T> {
     }
 
     /// Whether [`Backend::eval_in_place`] runs where it can (the default) or
-    /// always declines, so steps use two states (for comparisons: the bits
-    /// are the same either way).
+    /// always declines, so Euler steps and RK4's stages use a second buffer
+    /// (for comparisons: the bits are the same either way).
     pub fn with_in_place(mut self, on: bool) -> Self {
         self.in_place = on;
         self

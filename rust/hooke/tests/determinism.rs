@@ -150,3 +150,45 @@ fn steps_in_place_give_the_bits_of_two_states() {
     assert!(!pairs.eval_in_place(model, &active, &mut x, &mut v, &count));
     assert!(!Cpu::serial().with_in_place(false).eval_in_place(model, &active, &mut x, &mut v, &count));
 }
+
+#[test]
+fn each_integrator_in_place_gives_the_bits_of_its_two_state_step() {
+    use hooke::ActiveSet;
+    use hooke::TetSpec;
+    use hooke::hooke_mesh::{Resolution, Shape};
+    // The trait directly: `step` into a second state against `step_in_place`
+    // wherever the integrator offers it, on a grid (the stencil evaluates in
+    // place) and on a tet body (spring lists: only what needs no backend help).
+    let cloth = ClothSpec::new(24, 30).build::<f32>().unwrap();
+    let torus = TetSpec::shape(Shape::Torus, Resolution::Small).build::<f32>().unwrap();
+    let n = if cfg!(debug_assertions) { 20 } else { 200 };
+    for (name, scene) in [("cloth", &cloth), ("torus", &torus)] {
+        for kind in IntegratorKind::ALL {
+            let backend = || Cpu::<f32>::threads(3).unwrap().with_min_parallel(0);
+            let active = ActiveSet::all(&scene.model);
+            let dt = scene.dt as f32;
+            let (mut two, mut b2, mut i2) = ([scene.initial.clone(), scene.initial.clone()], backend(), kind.make());
+            let (mut one, mut b1, mut i1) = (scene.initial.clone(), backend(), kind.make());
+            let mut in_place = 0;
+            for s in 0..n {
+                let (a, b) = two.split_at_mut(1);
+                let (s_in, s_out) = if s % 2 == 0 { (&a[0], &mut b[0]) } else { (&b[0], &mut a[0]) };
+                i2.step(&scene.model, &active, &mut b2, s_in, s_out, dt);
+                if i1.step_in_place(&scene.model, &active, &mut b1, &mut one, dt) {
+                    in_place += 1;
+                } else {
+                    let before = one.clone();
+                    i1.step(&scene.model, &active, &mut b1, &before, &mut one, dt);
+                }
+            }
+            assert!(same_bits(&two[n % 2], &one), "{name} {kind:?}: in place differs");
+            assert_eq!(two[n % 2].time, one.time);
+            let expected = match kind {
+                IntegratorKind::Midpoint => n,
+                IntegratorKind::Euler if name == "cloth" => n,
+                _ => 0,
+            };
+            assert_eq!(in_place, expected, "{name} {kind:?}: steps taken in place");
+        }
+    }
+}

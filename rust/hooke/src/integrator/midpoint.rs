@@ -2,6 +2,7 @@
 
 use super::{Finish, Integrator, IntegratorKind, TestEquation, advance, comp, fit};
 use crate::backend::{Backend, Out};
+use crate::lincomb::add_scaled;
 use crate::{ActiveSet, Model, Real, State, Vec3s};
 
 /// Explicit midpoint (RK2): evaluate at the half step, advance with that slope.
@@ -26,31 +27,12 @@ impl<T: Real> Integrator<T> for Midpoint<T> {
         s_out: &mut State<T>,
         dt: T,
     ) {
-        let n = s_in.node_count();
         s_out.match_shape(s_in);
-        fit(&mut [&mut self.xm, &mut self.vm], n);
-        let half = dt * T::from_f64(0.5);
+        self.half_step(model, active, backend, s_in, dt);
+        let (xm, vm) = (&self.xm, &self.vm);
         let (x0, v0) = (&s_in.pos, &s_in.vel);
-        {
-            let (xm, vm) = (Out::new(&mut self.xm), Out::new(&mut self.vm));
-            backend.eval(model, active, x0, v0, &|b, a| {
-                let r = b.range();
-                let [xm, vm] = b.split([&xm, &vm]);
-                for c in 0..3 {
-                    let (x0, v0) = (&comp(x0, c)[r.clone()], &comp(v0, c)[r.clone()]);
-                    let (xm, vm, a) = (&mut *xm[c], &mut *vm[c], a[c]);
-                    for i in 0..r.len() {
-                        xm[i] = x0[i] + half * v0[i];
-                        vm[i] = v0[i] + half * a[i];
-                    }
-                }
-            });
-        }
-        active.hold_fixed(x0, &mut self.xm);
-        active.hold_fixed(v0, &mut self.vm);
         let fin = Finish::new(model, dt);
         let (xo, vo) = (Out::new(&mut s_out.pos), Out::new(&mut s_out.vel));
-        let (xm, vm) = (&self.xm, &self.vm);
         backend.eval(model, active, xm, vm, &|b, a| {
             let r = b.range();
             let [x1, v1] = b.split([&xo, &vo]);
@@ -66,6 +48,61 @@ impl<T: Real> Integrator<T> for Midpoint<T> {
             b.add_contact_tests(tests);
         });
         advance(s_in, s_out, dt);
+    }
+
+    /// The second evaluation reads only the half step, and each node's update
+    /// only its own values, so the result can go over the state on any
+    /// backend (the same sums, so the same bits as `step`).
+    fn step_in_place(
+        &mut self,
+        model: &Model<T>,
+        active: &ActiveSet,
+        backend: &mut dyn Backend<T>,
+        state: &mut State<T>,
+        dt: T,
+    ) -> bool {
+        self.half_step(model, active, backend, state, dt);
+        let (xm, vm) = (&self.xm, &self.vm);
+        let fin = Finish::new(model, dt);
+        let (xo, vo) = (Out::new(&mut state.pos), Out::new(&mut state.vel));
+        backend.eval(model, active, xm, vm, &|b, a| {
+            let r = b.range();
+            let [x, v] = b.split([&xo, &vo]);
+            for c in 0..3 {
+                add_scaled(x[c], dt, &comp(vm, c)[r.clone()]);
+                add_scaled(v[c], dt, a[c]);
+            }
+            let tests = fin.apply(r, x, v);
+            b.add_contact_tests(tests);
+        });
+        state.time += dt.to_f64();
+        state.step += 1;
+        state.accel_valid = false;
+        true
+    }
+}
+
+impl<T: Real> Midpoint<T> {
+    /// The half step `(x₀ + h/2 v₀, v₀ + h/2 a₀)` into `xm`, `vm`.
+    fn half_step(&mut self, model: &Model<T>, active: &ActiveSet, backend: &mut dyn Backend<T>, s: &State<T>, dt: T) {
+        fit(&mut [&mut self.xm, &mut self.vm], s.node_count());
+        let half = dt * T::from_f64(0.5);
+        let (x0, v0) = (&s.pos, &s.vel);
+        let (xm, vm) = (Out::new(&mut self.xm), Out::new(&mut self.vm));
+        backend.eval(model, active, x0, v0, &|b, a| {
+            let r = b.range();
+            let [xm, vm] = b.split([&xm, &vm]);
+            for c in 0..3 {
+                let (x0, v0) = (&comp(x0, c)[r.clone()], &comp(v0, c)[r.clone()]);
+                let (xm, vm, a) = (&mut *xm[c], &mut *vm[c], a[c]);
+                for i in 0..r.len() {
+                    xm[i] = x0[i] + half * v0[i];
+                    vm[i] = v0[i] + half * a[i];
+                }
+            }
+        });
+        active.hold_fixed(x0, &mut self.xm);
+        active.hold_fixed(v0, &mut self.vm);
     }
 }
 
