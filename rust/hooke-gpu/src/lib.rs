@@ -6,6 +6,9 @@
 //!   is read back only when asked (a renderer draws from
 //!   [`GpuSimulation::position_buffer`]). Each integrator of the core is a
 //!   short list of device ops ([`program`]) that mirrors its CPU file.
+//!   [`DeviceSimulation`] wraps one with what a host asks of a whole
+//!   simulation: its scene, the time-step rule, the state last read back, the
+//!   core's blow-up check and energy on it, reset, touches, parameter changes.
 //! - [`GpuHybrid`] (`gpu-hybrid`): the paper's split, a core
 //!   [`hooke::Backend`]: spring forces on the GPU, node updates on CPU
 //!   threads, with an upload and a readback per force evaluation.
@@ -31,6 +34,7 @@
 //! ```
 
 mod context;
+mod device;
 mod error;
 mod hybrid;
 mod kernels;
@@ -45,6 +49,7 @@ pub mod support;
 pub use wgpu;
 
 pub use context::{ADAPTER_ENV, AdapterSummary, Gpu, GpuOptions};
+pub use device::DeviceSimulation;
 pub use error::{GpuError, Result, integrator_label};
 pub use hybrid::{ErrorSlot, GpuHybrid};
 pub use model::ForceLayout;

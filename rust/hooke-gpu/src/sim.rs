@@ -466,7 +466,7 @@ impl GpuSimulation {
 
 /// A device error as the stepping interface's: the one failure left once a
 /// simulation runs (a bad dt is refused before).
-fn device_error(e: GpuError) -> SimError {
+pub(crate) fn device_error(e: GpuError) -> SimError {
     match e {
         GpuError::InvalidDt(dt) => SimError::InvalidDt(dt),
         other => SimError::Device(other.to_string()),

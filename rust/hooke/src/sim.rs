@@ -135,21 +135,9 @@ impl<T: Real> Simulation<T> {
         self.time_step
     }
 
-    /// The scene's stiffest mode at its initial positions (computed once).
-    ///
-    /// Power iteration costs a spring pass per iteration, so large scenes get
-    /// fewer: `4e7 / springs`, between 50 and 400 (the 700x500 cloth: 50, about
-    /// 1 s). Its Rayleigh quotient falls short of `ω_max` by about `1/(2n)` in
-    /// `ω²` after `n` iterations on the cloth: 0.5% in `ω` at 50, 0.1% at 400.
+    /// The scene's stiffest mode at its initial positions ([`scene_spectrum`], computed once).
     pub fn spectrum(&self) -> &Spectrum {
-        self.spectrum.get_or_init(|| {
-            let springs = self.scene.model.spring_count().max(1) as f64;
-            let settings = PowerIteration {
-                max_iterations: (4e7 / springs).clamp(50.0, 400.0) as usize,
-                ..PowerIteration::default()
-            };
-            spectrum(&self.scene.model, &self.scene.initial.pos, settings)
-        })
+        self.spectrum.get_or_init(|| scene_spectrum(&self.scene))
     }
 
     /// A time step to suggest after a blow-up: the auto step for this
@@ -258,23 +246,8 @@ impl<T: Real> Simulation<T> {
     /// `Unstable` with the step, time and a smaller dt to try (from `ω_max`).
     pub fn check(&self) -> Result<(), SimError> {
         let s = self.state();
-        let finite = self.active.nodes().iter().all(|r| {
-            [&s.pos.x, &s.pos.y, &s.pos.z, &s.vel.x, &s.vel.y, &s.vel.z]
-                .iter()
-                .all(|c| c[r.clone()].iter().all(|v| v.is_finite()))
-        });
-        // Projective steps stay finite at any dt; too few iterations to hold
-        // the springs show as a spring stretched past anything the scene's
-        // load can do instead ([`crate::strain::StrainLimit`], one spring
-        // pass). Linearised implicit Euler overshoots for a step or two at
-        // very large dt and then settles, so it is not checked.
-        let strained = || {
-            self.integrator.kind().is_projective() && !self.active.is_empty() && {
-                let worst = self.strain_limit.worst_ratio(&self.scene.model, &s.pos);
-                worst.is_nan() || worst > 1.0
-            }
-        };
-        if finite && !self.guard.runaway(s, &self.active) && !strained() {
+        let kind = self.integrator.kind();
+        if state_passes(&self.scene.model, s, &self.active, &self.guard, &self.strain_limit, kind) {
             Ok(())
         } else {
             Err(SimError::Unstable { step: s.step, time: s.time, suggested_dt: self.suggested_dt() })
@@ -329,6 +302,48 @@ impl<T: Real> Simulation<T> {
     }
 }
 
+/// The scene's stiffest mode at its initial positions.
+///
+/// Power iteration costs a spring pass per iteration, so large scenes get
+/// fewer: `4e7 / springs`, between 50 and 400 (the 700x500 cloth: 50, about
+/// 1 s). Its Rayleigh quotient falls short of `ω_max` by about `1/(2n)` in
+/// `ω²` after `n` iterations on the cloth: 0.5% in `ω` at 50, 0.1% at 400.
+pub fn scene_spectrum<T: Real>(scene: &Scene<T>) -> Spectrum {
+    let springs = scene.model.spring_count().max(1) as f64;
+    let settings =
+        PowerIteration { max_iterations: (4e7 / springs).clamp(50.0, 400.0) as usize, ..PowerIteration::default() };
+    spectrum(&scene.model, &scene.initial.pos, settings)
+}
+
+/// The blow-up test of [`Simulation::check`] on the nodes `active`: finite,
+/// no runaway past `guard`, and under projective dynamics no spring past `strain_limit`.
+fn state_passes<T: Real>(
+    model: &Model<T>,
+    s: &State<T>,
+    active: &ActiveSet,
+    guard: &Guard,
+    strain_limit: &crate::strain::StrainLimit,
+    kind: IntegratorKind,
+) -> bool {
+    let finite = active.nodes().iter().all(|r| {
+        [&s.pos.x, &s.pos.y, &s.pos.z, &s.vel.x, &s.vel.y, &s.vel.z]
+            .iter()
+            .all(|c| c[r.clone()].iter().all(|v| v.is_finite()))
+    });
+    // Projective steps stay finite at any dt; too few iterations to hold
+    // the springs show as a spring stretched past anything the scene's
+    // load can do instead ([`crate::strain::StrainLimit`], one spring
+    // pass). Linearised implicit Euler overshoots for a step or two at
+    // very large dt and then settles, so it is not checked.
+    let strained = || {
+        kind.is_projective() && !active.is_empty() && {
+            let worst = strain_limit.worst_ratio(model, &s.pos);
+            worst.is_nan() || worst > 1.0
+        }
+    };
+    finite && !guard.runaway(s, active) && !strained()
+}
+
 // ---------------------------------------------------------------------------
 // Added for the FFI (rust/hooke-ffi): append-only; edit above this
 // block as usual, and add new FFI needs below.
@@ -371,39 +386,13 @@ impl<T: Real> Simulation<T> {
     /// energy). Returns the number of nodes moved; a non-finite input or a
     /// radius that is not > 0 moves none.
     pub fn apply_impulse(&mut self, center: [f64; 3], radius: f64, impulse: [f64; 3]) -> usize {
-        let finite = center.iter().chain(&impulse).all(|c| c.is_finite());
-        if !(finite && radius.is_finite() && radius > 0.0) {
+        let touched = apply_impulse(&self.scene.model, &mut self.states[self.cur], center, radius, impulse);
+        if touched.is_empty() {
             return 0;
         }
-        let model = &self.scene.model;
-        let s = &mut self.states[self.cur];
-        let mut touched = Vec::new();
-        let mut weighted_mass = 0.0;
-        for i in 0..s.node_count() {
-            if model.node_inv_mass[i] <= T::ZERO {
-                continue;
-            }
-            let p = s.pos.get(i);
-            let d = ((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2) + (p[2] - center[2]).powi(2)).sqrt();
-            if d < radius {
-                let w = 1.0 - d / radius;
-                weighted_mass += w * model.node_mass[i];
-                touched.push((i, w));
-            }
-        }
-        // A sum of positive terms (NaN positions are never within the radius).
-        if weighted_mass <= 0.0 {
-            return 0;
-        }
-        for &(i, w) in &touched {
-            let v = s.vel.get(i);
-            let k = w / weighted_mass;
-            s.vel.set(i, [v[0] + impulse[0] * k, v[1] + impulse[1] * k, v[2] + impulse[2] * k]);
-        }
-        s.accel_valid = false;
         // Touched nodes are active (the next step writes them) or asleep: waking
         // their body syncs the other buffer.
-        self.wake_nodes(touched.iter().map(|&(i, _)| i));
+        self.wake_nodes(touched.iter().copied());
         self.rebase_runaway_check();
         touched.len()
     }
@@ -420,5 +409,90 @@ impl<T: Real> Simulation<T> {
         self.states[self.cur] = State { accel_valid: false, ..state };
         self.wake_all();
         true
+    }
+}
+
+/// Adds `impulse` (N·s) to the free nodes of `state` within `radius` metres
+/// of `center`, spread as [`Simulation::apply_impulse`] describes; returns the
+/// nodes moved (none for a non-finite input or a radius that is not > 0).
+pub fn apply_impulse<T: Real>(
+    model: &Model<T>,
+    s: &mut State<T>,
+    center: [f64; 3],
+    radius: f64,
+    impulse: [f64; 3],
+) -> Vec<usize> {
+    let finite = center.iter().chain(&impulse).all(|c| c.is_finite());
+    if !(finite && radius.is_finite() && radius > 0.0) {
+        return Vec::new();
+    }
+    let mut touched = Vec::new();
+    let mut weighted_mass = 0.0;
+    for i in 0..s.node_count() {
+        if model.node_inv_mass[i] <= T::ZERO {
+            continue;
+        }
+        let p = s.pos.get(i);
+        let d = ((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2) + (p[2] - center[2]).powi(2)).sqrt();
+        if d < radius {
+            let w = 1.0 - d / radius;
+            weighted_mass += w * model.node_mass[i];
+            touched.push((i, w));
+        }
+    }
+    // A sum of positive terms (NaN positions are never within the radius).
+    if weighted_mass <= 0.0 {
+        return Vec::new();
+    }
+    for &(i, w) in &touched {
+        let v = s.vel.get(i);
+        let k = w / weighted_mass;
+        s.vel.set(i, [v[0] + impulse[0] * k, v[1] + impulse[1] * k, v[2] + impulse[2] * k]);
+    }
+    s.accel_valid = false;
+    touched.into_iter().map(|(i, _)| i).collect()
+}
+
+/// The blow-up check of [`Simulation::check`] for a state stepped elsewhere
+/// (a device-resident simulation's readback), on every free node: the same
+/// runaway ceiling, strain limit and `Unstable` error.
+#[derive(Clone, Debug)]
+pub struct StateCheck {
+    guard: Guard,
+    strain_limit: crate::strain::StrainLimit,
+    active: ActiveSet,
+}
+
+impl StateCheck {
+    /// A check whose runaway ceiling starts from `baseline`.
+    pub fn new<T: Real>(model: &Model<T>, baseline: &State<T>) -> Self {
+        Self {
+            guard: Guard::new(model, baseline),
+            strain_limit: crate::strain::StrainLimit::new(model),
+            active: ActiveSet::all(model),
+        }
+    }
+
+    /// Takes `state`'s energy as the runaway ceiling's baseline (after an impulse adds energy).
+    pub fn rebase<T: Real>(&mut self, model: &Model<T>, state: &State<T>) {
+        self.guard = Guard::new(model, state);
+    }
+
+    /// Checks `s`, stepped by `kind` on `model`.
+    ///
+    /// # Errors
+    /// `Unstable` with the step, time and `suggested_dt()` (asked only on a failure).
+    pub fn check<T: Real>(
+        &self,
+        model: &Model<T>,
+        s: &State<T>,
+        kind: IntegratorKind,
+        suggested_dt: impl FnOnce() -> f64,
+    ) -> Result<(), SimError> {
+        if state_passes(model, s, &self.active, &self.guard, &self.strain_limit, kind) {
+            Ok(())
+        } else {
+            Err(SimError::Unstable { step: s.step, time: s.time, suggested_dt: suggested_dt() })
+        }
     }
 }
