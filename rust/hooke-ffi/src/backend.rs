@@ -2,8 +2,8 @@
 //!
 //! The CPU backends and `gpu-hybrid` are core [`hooke::Backend`]s that a
 //! core simulation steps. The device-resident `gpu` backend steps a
-//! `hooke_gpu::GpuSimulation` instead (`simulation::Inner` keeps one beside
-//! the core simulation); [`make_engine`] says which of the two a backend is.
+//! `hooke_gpu::DeviceSimulation` instead (`stepping::Stepping` holds one or
+//! the other); [`make_engine`] says which of the two a backend is.
 
 use hooke::{Cpu, PaperMutex};
 use hooke_gpu::{ErrorSlot, Gpu, GpuHybrid};

@@ -39,6 +39,7 @@ mod methods;
 pub mod paper;
 mod renderer;
 mod simulation;
+mod stepping;
 pub mod timing;
 
 pub use backend::{Backend, MAX_THREADS, available_backends};

@@ -1,16 +1,17 @@
-// Long: the exported object and the frame loop behind its lock (`Inner`) share every invariant (the device copy, the target time).
-//! The `Simulation` object: a core simulation behind a lock, stepped by display frames.
+// Long: the exported object and the frame loop behind its lock (`Inner`) share every invariant (the target time, the check rate).
+//! The `Simulation` object: a CPU or device simulation behind a lock, stepped by display frames.
 
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
 
-use hooke::{IntegratorKind, Stepper, TimeStep};
-use hooke_gpu::{DeviceBackend, ErrorSlot, Gpu, GpuSimulation, SimOptions};
+use hooke::{IntegratorKind, TimeStep};
+use hooke_gpu::{DeviceBackend, DeviceSimulation, ErrorSlot, Gpu};
 
 use crate::backend::{Backend, Engine, make_engine};
 use crate::config::{GlobalSolve, Integrator, MAX_STEPS_PER_FRAME, SceneConfig, Scheme, Vector3, check_solve};
 use crate::error::{HookeError, Result, guarded, guarded_or};
 use crate::gpu::gpu_error;
+use crate::stepping::Stepping;
 use crate::timing::TimingWindow;
 
 /// The most steps one `step(frames)` call may take.
@@ -140,10 +141,10 @@ impl Simulation {
     pub fn positions_bytes(&self) -> Vec<u8> {
         guarded_or("positions_bytes", Vec::new(), || {
             let mut inner = self.read();
-            if let Err(e) = inner.pull() {
+            if let Err(e) = inner.sim.state() {
                 log::warn!("positions_bytes: the GPU state could not be read back ({e}); returning the last one read");
             }
-            inner.sim.state().pos.to_le_f32_bytes()
+            inner.sim.last_state().pos.to_le_f32_bytes()
         })
     }
 
@@ -156,12 +157,12 @@ impl Simulation {
     }
 
     pub fn node_count(&self) -> u32 {
-        guarded_or("node_count", 0, || self.read().sim.state().node_count() as u32)
+        guarded_or("node_count", 0, || self.read().sim.scene().model.node_count() as u32)
     }
 
     /// Unique springs (the paper counts each twice).
     pub fn spring_count(&self) -> u64 {
-        guarded_or("spring_count", 0, || self.read().sim.model().spring_count() as u64)
+        guarded_or("spring_count", 0, || self.read().sim.scene().model.spring_count() as u64)
     }
 
     pub fn triangle_count(&self) -> u32 {
@@ -314,10 +315,7 @@ impl Simulation {
                      values must be finite and the radius > 0"
                 )));
             }
-            let mut inner = self.lock()?;
-            inner.pull()?;
-            let moved = inner.sim.apply_impulse([x, y, z], radius, [impulse_x, impulse_y, impulse_z]);
-            inner.push()?;
+            let moved = self.lock()?.sim.apply_impulse([x, y, z], radius, [impulse_x, impulse_y, impulse_z])?;
             Ok(moved as u32)
         })
     }
@@ -349,8 +347,8 @@ impl Simulation {
         f: impl FnOnce(&hooke::Scene<f32>, &hooke::Vec3s<f32>) -> Result<R>,
     ) -> Result<R> {
         let mut inner = self.lock()?;
-        inner.pull()?;
-        f(inner.sim.scene(), &inner.sim.state().pos)
+        let (scene, positions) = inner.sim.scene_and_positions()?;
+        f(scene, positions)
     }
 
     /// Runs `f` on what a renderer draws: the device simulation's own
@@ -362,9 +360,12 @@ impl Simulation {
     pub(crate) fn with_frame<R>(&self, f: impl FnOnce(Frame<'_>) -> Result<R>) -> Result<R> {
         let inner = self.lock()?;
         let scene = inner.sim.scene();
-        match &inner.device {
-            Some(d) => f(Frame { scene, positions: FramePositions::Device(d.sim.position_buffer(), d.sim.gpu()) }),
-            None => f(Frame { scene, positions: FramePositions::Host(&inner.sim.state().pos) }),
+        match &inner.sim {
+            Stepping::Device(d) => {
+                let device = d.gpu_simulation();
+                f(Frame { scene, positions: FramePositions::Device(device.position_buffer(), device.gpu()) })
+            }
+            Stepping::Cpu(s) => f(Frame { scene, positions: FramePositions::Host(&s.state().pos) }),
         }
     }
 }
@@ -393,36 +394,14 @@ struct Inner {
     frame_time: f64,
     /// The simulated time the frames stepped so far ask for, s.
     target_time: f64,
-    /// The scene, integrator and step, and the state (on `gpu`: as last read
-    /// back from the device; [`Inner::pull`] brings it up to date).
-    sim: hooke::Simulation<f32>,
-    /// On `gpu`: the device-resident simulation that steps instead of `sim`.
-    device: Option<DeviceSim>,
+    /// The scene, integrator, time-step rule and state, on whichever engine steps them.
+    sim: Stepping,
+    /// On `gpu`: `step` calls since the last blow-up check.
+    unchecked_calls: u32,
     /// On `gpu-hybrid`: where a failed evaluation leaves its cause.
     hybrid_errors: Option<ErrorSlot>,
     /// What the latest successful `step` did (`Simulation::last_report`).
     last_report: Option<StepReport>,
-}
-
-/// A `gpu` simulation and how far `Inner::sim`'s copy of its state is behind.
-struct DeviceSim {
-    sim: GpuSimulation,
-    /// Steps ran on the device since the last readback.
-    stale: bool,
-    /// `step` calls since the last readback.
-    calls_since_check: u32,
-}
-
-/// A device simulation of `sim`'s scene, integrator and step, from its state.
-///
-/// # Errors
-/// `InvalidConfig` naming the pair for an integrator (or projective solve)
-/// with no device program ([`check_pair`] refuses those first); device errors.
-fn device_sim(gpu: &Gpu, sim: &hooke::Simulation<f32>) -> Result<DeviceSim> {
-    let options = SimOptions { dt: Some(sim.dt()), ..SimOptions::default() };
-    let mut device = GpuSimulation::new(gpu, sim.scene(), sim.integrator(), options).map_err(gpu_error)?;
-    device.set_state(sim.state()).map_err(gpu_error)?;
-    Ok(DeviceSim { sim: device, stale: false, calls_since_check: 0 })
 }
 
 /// Refuses, before anything is built, a pair that `hooke_gpu::support`
@@ -458,34 +437,34 @@ impl Inner {
         let scene = config.build(&mut geometry)?;
         check_solve(config.projective_settings()?, &scene.model, config.model)?;
         config.resolution = config.resolution_or_default().to_string();
-        let (backend, hybrid_errors, gpu) = match engine {
-            Engine::Core { backend, errors } => (backend, errors, None),
-            // The core simulation only holds the state there; its backend never steps.
-            Engine::Device(gpu) => (Box::new(hooke::Cpu::serial()) as Box<dyn hooke::Backend<f32>>, None, Some(gpu)),
+        let ts = time_step(config.dt);
+        let (sim, hybrid_errors) = match engine {
+            Engine::Core { backend, errors } => {
+                (Stepping::Cpu(hooke::Simulation::with_time_step(scene, kind, backend, ts)?), errors)
+            }
+            Engine::Device(gpu) => {
+                (Stepping::Device(DeviceSimulation::new(&gpu, scene, kind, ts).map_err(gpu_error)?), None)
+            }
         };
-        let sim = hooke::Simulation::with_time_step(scene, kind, backend, time_step(config.dt))?;
         let base_stiffness = config.stiffness.unwrap_or_else(|| geometry.default_stiffness());
-        let mut inner = Self {
+        let inner = Self {
             config,
             geometry,
             base_stiffness,
             frame_time,
             target_time: 0.0,
             sim,
-            device: None,
+            unchecked_calls: 0,
             hybrid_errors,
             last_report: None,
         };
         inner.check_dt()?;
-        if let Some(gpu) = gpu {
-            inner.device = Some(device_sim(&gpu, &inner.sim)?);
-        }
         log::info!(
             "simulation: {:?} {}, {} nodes, {} springs, {} on {}, dt {:.3e} s",
             inner.config.model,
             inner.config.resolution,
-            inner.sim.state().node_count(),
-            inner.sim.model().spring_count(),
+            inner.sim.scene().model.node_count(),
+            inner.sim.scene().model.spring_count(),
             inner.sim.integrator().label(),
             inner.config.backend.name(),
             inner.sim.dt()
@@ -509,17 +488,12 @@ impl Inner {
         }
     }
 
-    /// Simulated time of the latest state (on `gpu`, the device's), s.
-    fn time(&self) -> f64 {
-        self.device.as_ref().map_or_else(|| self.sim.state().time, |d| d.sim.time())
-    }
-
     fn step(&mut self, frames: u32) -> Result<StepReport> {
         let dt = self.sim.dt();
         let target = self.target_time + f64::from(frames) * self.frame_time;
         // step(0) only reports; otherwise step to the target, which may be up
         // to half a step behind or ahead (dt need not divide the frame time).
-        let steps = if frames == 0 { 0.0 } else { ((target - self.time()) / dt).round().max(0.0) };
+        let steps = if frames == 0 { 0.0 } else { ((target - self.sim.time()) / dt).round().max(0.0) };
         if !steps.is_finite() || steps > MAX_STEPS_PER_CALL as f64 {
             return Err(HookeError::invalid(format!(
                 "step({frames}) would take {steps:.3e} steps of {dt:.3e} s (at most {MAX_STEPS_PER_CALL} a call)"
@@ -527,14 +501,15 @@ impl Inner {
         }
         let steps = steps as u64;
         self.target_time = target;
-        // Both engines step through the one interface; a frame's run on the
-        // CPU is checked once a display frame, as `Simulation::run` does.
-        let on_device = self.device.is_some();
-        let every = if on_device { steps.max(1) } else { self.sim.steps_per_check() };
-        let stepper: &mut dyn Stepper<f32> = match &mut self.device {
-            Some(d) => &mut d.sim,
-            None => &mut self.sim,
+        // Both engines step through the one interface. A frame's run on the
+        // CPU is checked once a display frame, as `Simulation::run` does; on
+        // the device it is queued whole and checked below, at a lower rate.
+        let every = match &self.sim {
+            Stepping::Cpu(s) => s.steps_per_check(),
+            Stepping::Device(_) => steps.max(1),
         };
+        let on_device = self.sim.is_device();
+        let stepper = self.sim.stepper();
         stepper.take_times();
         let start = Instant::now();
         let mut done = 0;
@@ -548,6 +523,8 @@ impl Inner {
         let run = run.and_then(|()| stepper.finish());
         let wall = start.elapsed();
         let times = stepper.take_times();
+        let stats = if steps > 0 { stepper.solver_stats() } else { None };
+        let sleeping = stepper.sleeping_bodies().unwrap_or(0);
         if let Some(e) = self.hybrid_errors.as_ref().and_then(ErrorSlot::take) {
             log::warn!("gpu-hybrid: {e}");
             return Err(gpu_error(e));
@@ -556,18 +533,16 @@ impl Inner {
             log::warn!("{e}");
             return Err(e.into());
         }
-        if let Some(d) = &mut self.device {
-            d.stale |= steps > 0;
-            d.calls_since_check += 1;
-            if self.config.report_energy || d.calls_since_check >= GPU_CHECK_EVERY_CALLS {
+        if on_device {
+            self.unchecked_calls += 1;
+            if self.config.report_energy || self.unchecked_calls >= GPU_CHECK_EVERY_CALLS {
                 // The core's full check (runaway, strain) on the state read back.
-                self.pull()?;
-                self.sim.check()?;
+                self.unchecked_calls = 0;
+                self.sim.stepper().check()?;
             }
         }
         let work = times.map_or_else(hooke::Work::default, |t| t.work);
         let (force, integrate) = (times.map(|t| t.force), times.map(|t| t.integrate));
-        let stats = if steps > 0 && !on_device { self.sim.solver_stats() } else { None };
         let work = work.per_step(steps);
         let per_step = |d: Duration| if steps > 0 { d.as_secs_f64() * 1e3 / steps as f64 } else { 0.0 };
         let split = |d: Option<Duration>| d.map_or(f64::NAN, per_step);
@@ -579,14 +554,13 @@ impl Inner {
             integrate_ms: split(integrate),
             total_ms: per_step(wall),
             steps_per_second: if steps > 0 && seconds > 0.0 { steps as f64 / seconds } else { 0.0 },
-            sim_time: self.time(),
-            energy: if self.config.report_energy { self.sim.energy() } else { f64::NAN },
+            sim_time: self.sim.time(),
+            energy: if self.config.report_energy { self.sim.energy()? } else { f64::NAN },
             springs_evaluated: work.springs_evaluated,
             nodes_integrated: work.nodes_integrated,
             collision_tests: work.collision_tests,
-            // `gpu` steps every body (no sleeping on the device).
-            sleeping_bodies: if self.device.is_some() { 0 } else { self.sim.sleeping_bodies() as u32 },
-            bodies: self.sim.model().bodies.len() as u32,
+            sleeping_bodies: sleeping as u32,
+            bodies: self.sim.scene().model.bodies.len() as u32,
             realtime_factor: if steps > 0 && seconds > 0.0 { steps as f64 * dt / seconds } else { 0.0 },
             iterations: stats.map_or(0, |s| saturate(s.iterations)),
             linear_iterations: stats.map_or(0, |s| saturate(s.linear_iterations)),
@@ -595,49 +569,12 @@ impl Inner {
         Ok(report)
     }
 
-    /// On `gpu`: brings `sim`'s state up to the device's (one readback).
-    ///
-    /// # Errors
-    /// `GpuUnavailable` when the readback fails.
-    fn pull(&mut self) -> Result<()> {
-        let Some(d) = self.device.as_mut().filter(|d| d.stale) else { return Ok(()) };
-        let state = d.sim.state().map_err(gpu_error)?;
-        if !self.sim.set_state(state) {
-            return Err(HookeError::Internal { reason: "the device state has another node count".into() });
-        }
-        d.stale = false;
-        d.calls_since_check = 0;
-        Ok(())
-    }
-
-    /// On `gpu`: hands `sim`'s state (reset, poked) to the device.
-    ///
-    /// # Errors
-    /// Device errors.
-    fn push(&mut self) -> Result<()> {
-        let Some(d) = self.device.as_mut() else { return Ok(()) };
-        d.sim.set_state(self.sim.state()).map_err(gpu_error)?;
-        d.stale = false;
-        Ok(())
-    }
-
-    /// On `gpu`: a new device simulation after the scene, integrator or step changed.
-    ///
-    /// # Errors
-    /// As [`device_sim`].
-    fn rebuild_device(&mut self) -> Result<()> {
-        if let Some(d) = &self.device {
-            let gpu = d.sim.gpu().clone();
-            self.device = Some(device_sim(&gpu, &self.sim)?);
-        }
-        Ok(())
-    }
-
     fn reset(&mut self) -> Result<()> {
-        self.sim.reset();
+        self.sim.reset()?;
         self.target_time = 0.0;
+        self.unchecked_calls = 0;
         self.last_report = None;
-        self.push()
+        Ok(())
     }
 
     fn set_integrator(&mut self, integrator: Integrator) -> Result<()> {
@@ -658,7 +595,7 @@ impl Inner {
     ) -> Result<()> {
         let config = SceneConfig { scheme, global_solve, iterations, anderson, ..self.config.clone() };
         let settings = config.projective_settings()?;
-        check_solve(settings, self.sim.model(), config.model)?;
+        check_solve(settings, &self.sim.scene().model, config.model)?;
         if config.integrator == Integrator::Projective {
             self.swap_integrator(IntegratorKind::Projective(settings))?;
         }
@@ -671,11 +608,10 @@ impl Inner {
     /// # Errors
     /// `InvalidConfig` when the new auto step is too small or the device refuses the integrator.
     fn swap_integrator(&mut self, kind: IntegratorKind) -> Result<()> {
-        self.pull()?;
         let old = self.sim.integrator();
-        self.sim.set_integrator(kind);
-        if let Err(e) = self.check_dt().and_then(|()| self.rebuild_device()) {
-            self.sim.set_integrator(old);
+        self.sim.set_integrator(kind)?;
+        if let Err(e) = self.check_dt() {
+            self.sim.set_integrator(old)?;
             return Err(e);
         }
         Ok(())
@@ -685,28 +621,25 @@ impl Inner {
         check_pair(self.sim.integrator(), backend)?;
         let engine = make_engine(backend, self.config.threads)?;
         // The latest state, wherever it is, becomes the new engine's.
-        self.pull()?;
         match engine {
             Engine::Core { backend: b, errors } => {
-                self.sim.set_backend(b);
-                self.device = None;
+                self.sim.set_core_backend(b)?;
                 self.hybrid_errors = errors;
             }
             Engine::Device(gpu) => {
-                self.device = Some(device_sim(&gpu, &self.sim)?);
-                self.sim.set_backend(Box::new(hooke::Cpu::serial()));
+                self.sim.set_device(&gpu)?;
                 self.hybrid_errors = None;
             }
         }
+        self.unchecked_calls = 0;
         self.config.backend = backend;
         Ok(())
     }
 
     fn set_dt(&mut self, dt: Option<f64>) -> Result<()> {
-        self.pull()?;
         let old = self.sim.time_step();
         self.sim.set_time_step(time_step(dt))?;
-        if let Err(e) = self.check_dt().and_then(|()| self.rebuild_device()) {
+        if let Err(e) = self.check_dt() {
             // The old step was valid, so restoring it cannot fail.
             let _ = self.sim.set_time_step(old);
             return Err(e);
@@ -720,13 +653,11 @@ impl Inner {
         let mut config = self.config.clone();
         change(&mut config);
         let scene = config.build(&mut self.geometry)?;
-        self.pull()?;
         self.sim.set_scene(scene)?;
-        if let Err(e) = self.check_dt().and_then(|()| self.rebuild_device()) {
+        if let Err(e) = self.check_dt() {
             // Back to the old parameters (they built before, so they build again).
             let old = self.config.build(&mut self.geometry)?;
             self.sim.set_scene(old)?;
-            self.rebuild_device()?;
             return Err(e);
         }
         self.config = config;

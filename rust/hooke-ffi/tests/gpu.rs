@@ -1,7 +1,8 @@
 //! The GPU backends through the exported API: every integrator on `gpu` and
 //! `gpu-hybrid`, hot-swaps between CPU and GPU that keep the state, the
 //! implicit/gpu and projective/gpu-hybrid pairs refused by name, projective
-//! on `gpu` as far as the device runs it. Skips with a message where no adapter
+//! on `gpu` as far as the device runs it, and `gpu` reporting energy, touches,
+//! resets and blow-ups as `serial` does. Skips with a message where no adapter
 //! exists, except under `CI=true`, where a missing adapter fails.
 
 use hooke_ffi::{
@@ -241,4 +242,60 @@ fn projective_runs_on_gpu_where_the_device_has_its_solve_and_never_on_gpu_hybrid
     assert!(invalid(sim.set_backend(Backend::Gpu)).contains("direct"));
     assert_eq!(sim.config().backend, Backend::Serial);
     assert!(sim.step(1).unwrap().iterations > 0);
+}
+
+#[test]
+fn gpu_reports_energy_touches_resets_and_blow_ups_as_serial_does() {
+    if !have_gpu() {
+        return;
+    }
+    let make = |backend| Simulation::new(config(ModelKind::Cloth, "12x12", Integrator::Verlet, backend)).unwrap();
+    let (serial, gpu) = (make(Backend::Serial), make(Backend::Gpu));
+    assert_eq!(gpu.dt(), serial.dt(), "the same auto step");
+    let close = |what: &str, a: &Simulation, b: &Simulation| {
+        let (ra, rb) = (a.step(0).unwrap(), b.step(0).unwrap());
+        assert_eq!(ra.sim_time, rb.sim_time, "{what}");
+        assert!((ra.energy - rb.energy).abs() <= 1e-4 * rb.energy.abs(), "{what}: {} vs {} J", ra.energy, rb.energy);
+        let worst = floats(&a.positions_bytes())
+            .iter()
+            .zip(&floats(&b.positions_bytes()))
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0f32, f32::max);
+        assert!(worst < 1e-4, "{what}: off by {worst} m");
+    };
+    for sim in [&serial, &gpu] {
+        sim.step(3).unwrap();
+    }
+    close("three frames", &gpu, &serial);
+    let moved = [&serial, &gpu].map(|sim| sim.poke(0.0, 0.0, 0.0, 0.3, 0.0, 2e-3, 1e-3).unwrap());
+    assert!(moved[0] > 0 && moved[0] == moved[1], "the same nodes within 0.3 m: {moved:?}");
+    for sim in [&serial, &gpu] {
+        sim.step(2).unwrap();
+    }
+    close("after a touch", &gpu, &serial);
+    for sim in [&serial, &gpu] {
+        sim.set_dt(Some(1e-3)).unwrap();
+        sim.set_gravity(0.0, -5.0, 0.0).unwrap();
+        sim.step(2).unwrap();
+    }
+    close("at a fixed step under weaker gravity", &gpu, &serial);
+    for sim in [&serial, &gpu] {
+        sim.reset().unwrap();
+    }
+    assert_eq!(gpu.positions_bytes(), serial.positions_bytes(), "a reset returns to the same initial state");
+    // Too large a step: both report the blow-up typed, with the same smaller step to try.
+    let unstable = |backend| {
+        let sim = Simulation::new(SceneConfig {
+            dt: Some(0.01),
+            ..config(ModelKind::Cloth, "30x30", Integrator::Euler, backend)
+        })
+        .unwrap();
+        match (0..100).find_map(|_| sim.step(1).err()) {
+            Some(HookeError::Unstable { suggested_dt, .. }) => suggested_dt,
+            other => panic!("{backend:?}: expected Unstable, got {other:?}"),
+        }
+    };
+    let suggested = unstable(Backend::Gpu);
+    assert!(suggested < 0.9 * 0.01, "{suggested}");
+    assert_eq!(suggested, unstable(Backend::Serial), "the same suggestion as the CPU simulation's");
 }
