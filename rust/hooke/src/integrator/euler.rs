@@ -1,6 +1,6 @@
 //! Semi-implicit (symplectic) Euler.
 
-use super::{Finish, Integrator, IntegratorKind, TestEquation, advance, comp};
+use super::{Finish, Integrator, IntegratorKind, TestEquation, advance, advance_in_place, comp};
 use crate::backend::{Backend, Out};
 use crate::lincomb::{add_scaled, axpy};
 use crate::{ActiveSet, Model, Real, State};
@@ -62,9 +62,7 @@ impl<T: Real> Integrator<T> for SymplecticEuler {
             b.add_contact_tests(tests);
         });
         if stepped {
-            state.time += dt.to_f64();
-            state.step += 1;
-            state.accel_valid = false;
+            advance_in_place(state, dt);
         }
         stepped
     }

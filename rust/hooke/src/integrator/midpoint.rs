@@ -1,6 +1,6 @@
 //! Explicit midpoint.
 
-use super::{Finish, Integrator, IntegratorKind, TestEquation, advance, comp, fit};
+use super::{Finish, Integrator, IntegratorKind, TestEquation, advance, advance_in_place, comp, fit};
 use crate::backend::{Backend, Out};
 use crate::lincomb::add_scaled;
 use crate::{ActiveSet, Model, Real, State, Vec3s};
@@ -75,9 +75,7 @@ impl<T: Real> Integrator<T> for Midpoint<T> {
             let tests = fin.apply(r, x, v);
             b.add_contact_tests(tests);
         });
-        state.time += dt.to_f64();
-        state.step += 1;
-        state.accel_valid = false;
+        advance_in_place(state, dt);
         true
     }
 }

@@ -296,6 +296,13 @@ pub fn advance<T: Real>(s_in: &State<T>, s_out: &mut State<T>, dt: T) {
     s_out.accel_valid = false;
 }
 
+/// The time, step count and acceleration cache after a step taken in place.
+pub fn advance_in_place<T: Real>(state: &mut State<T>, dt: T) {
+    state.time += dt.to_f64();
+    state.step += 1;
+    state.accel_valid = false;
+}
+
 /// Component `c` of a field.
 #[inline(always)]
 pub(crate) fn comp<T>(f: &Vec3s<T>, c: usize) -> &[T] {
