@@ -39,21 +39,16 @@ impl std::fmt::Debug for DeviceSimulation {
     }
 }
 
-/// The step `time_step` picks for `kind` on `scene`, refused as the core
-/// refuses it (not finite and > 0, also once rounded to f32).
+/// The step `time_step` picks for `kind` on `scene` ([`TimeStep::pick`]).
 fn resolve_dt(
     time_step: TimeStep,
     kind: IntegratorKind,
     scene: &Scene<f32>,
     spectrum: &OnceLock<Spectrum>,
 ) -> Result<f64> {
-    let dt = match time_step {
-        TimeStep::Scene => scene.dt,
-        TimeStep::Fixed(dt) => dt,
-        TimeStep::Auto => hooke::timestep::auto_dt(kind, spectrum.get_or_init(|| scene_spectrum(scene))),
-    };
-    let single = dt as f32;
-    if dt.is_finite() && dt > 0.0 && single > 0.0 && single.is_finite() { Ok(dt) } else { Err(GpuError::InvalidDt(dt)) }
+    time_step
+        .pick::<f32>(kind, scene.dt, || spectrum.get_or_init(|| scene_spectrum(scene)))
+        .map_err(GpuError::InvalidDt)
 }
 
 fn upload(gpu: &Gpu, scene: &Scene<f32>, kind: IntegratorKind, dt: f64) -> Result<GpuSimulation> {

@@ -116,15 +116,9 @@ impl<T: Real> Simulation<T> {
     /// # Errors
     /// `InvalidDt` as in [`Simulation::with_time_step`]; the step is unchanged then.
     pub fn set_time_step(&mut self, time_step: TimeStep) -> Result<(), SimError> {
-        let dt = match time_step {
-            TimeStep::Scene => self.scene.dt,
-            TimeStep::Fixed(dt) => dt,
-            TimeStep::Auto => auto_dt(self.integrator.kind(), self.spectrum()),
-        };
-        // Also refused: a dt that f32 rounds to 0 or to infinity.
-        if !(dt.is_finite() && dt > 0.0) || T::from_f64(dt) <= T::ZERO || !T::from_f64(dt).is_finite() {
-            return Err(SimError::InvalidDt(dt));
-        }
+        let dt = time_step
+            .pick::<T>(self.integrator.kind(), self.scene.dt, || self.spectrum())
+            .map_err(SimError::InvalidDt)?;
         self.dt = T::from_f64(dt);
         self.time_step = time_step;
         Ok(())

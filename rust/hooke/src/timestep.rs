@@ -20,6 +20,29 @@ pub enum TimeStep {
     Fixed(f64),
 }
 
+impl TimeStep {
+    /// The step this rule picks for `kind` on a scene whose own step is
+    /// `scene_dt`; `spectrum` is asked only under `Auto`.
+    ///
+    /// # Errors
+    /// The step itself, where it is not a finite number > 0, also once
+    /// rounded to `T` (a dt that f32 rounds to 0 or to infinity).
+    pub fn pick<'s, T: Real>(
+        self,
+        kind: IntegratorKind,
+        scene_dt: f64,
+        spectrum: impl FnOnce() -> &'s Spectrum,
+    ) -> Result<f64, f64> {
+        let dt = match self {
+            TimeStep::Scene => scene_dt,
+            TimeStep::Fixed(dt) => dt,
+            TimeStep::Auto => auto_dt(kind, spectrum()),
+        };
+        let rounded = T::from_f64(dt);
+        if dt.is_finite() && dt > 0.0 && rounded > T::ZERO && rounded.is_finite() { Ok(dt) } else { Err(dt) }
+    }
+}
+
 /// Fraction of an explicit integrator's stability bound the auto time step
 /// takes. The bound is for the rest state; a stretched cloth stiffens (its
 /// transverse stiffness `k(1 − L/l)` adds to `k uuᵀ`, up to 2x in `ω²` for
