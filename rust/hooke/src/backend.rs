@@ -116,6 +116,44 @@ pub type Update<'a, T> = dyn Fn(&mut Block, [&[T]; 3]) + Sync + 'a;
 /// block splits the integrator's own outputs, as in [`Update`].
 pub type UpdateInPlace<'a, T> = dyn Fn(&mut Block, [&mut [T]; 3], [&mut [T]; 3], [&[T]; 3]) + Sync + 'a;
 
+/// Most running sums a [`Chain`] may carry per node.
+pub const MAX_CARRIED: usize = 2;
+
+/// A step of several evaluations, each at a point the one before it made
+/// (the stages of a Runge-Kutta step), which a backend may run as one pass
+/// over the nodes: it evaluates stage `s` on a node's neighbourhood as soon
+/// as stage `s - 1` has made the points there, so the stage points and the
+/// running sums live for a few rows instead of streaming whole fields
+/// through memory once a stage.
+pub struct Chain<'a, T> {
+    /// Evaluations, at least 2.
+    pub stages: usize,
+    /// Node fields kept from stage 0's update to the last one's (running
+    /// sums), at most [`MAX_CARRIED`].
+    pub carried: usize,
+    /// Stage `rows.stage`'s update of one block of nodes.
+    pub update: &'a (dyn Fn(&mut Block, ChainRows<'_, T>) + Sync + 'a),
+}
+
+/// One block's fields in a stage's update of a [`Chain`], indexed from the
+/// block's first node.
+pub struct ChainRows<'r, T> {
+    pub stage: usize,
+    /// The step's input positions and velocities; the last stage writes the
+    /// step's result over them (earlier stages only read them).
+    pub x: [&'r mut [T]; 3],
+    pub v: [&'r mut [T]; 3],
+    /// The point this stage evaluated at; `None` at stage 0, whose point is `(x, v)`.
+    pub at: Option<[[&'r [T]; 3]; 2]>,
+    /// Where the next stage evaluates, for this stage to write; `None` at the last stage.
+    pub next: Option<[[&'r mut [T]; 3]; 2]>,
+    /// The running sums, the first `Chain::carried` of them (the rest empty);
+    /// stage 0 writes them before anything reads them.
+    pub carried: [[&'r mut [T]; 3]; MAX_CARRIED],
+    /// This stage's accelerations.
+    pub a: [&'r [T]; 3],
+}
+
 /// An element-wise pass over blocks, with no force evaluation.
 pub type Pass<'a> = dyn Fn(&mut Block) + Sync + 'a;
 
@@ -251,6 +289,23 @@ pub trait Backend<T: Real>: Send {
         _x: &mut Vec3s<T>,
         _v: &mut Vec3s<T>,
         _update: &UpdateInPlace<T>,
+    ) -> bool {
+        false
+    }
+
+    /// Runs the stages of `chain` from `(x, v)` as one pass, the last
+    /// stage's update writing the result over `(x, v)`. Nodes outside
+    /// `active` keep their values in every stage's point. The bits are those
+    /// of evaluating the stages one after the other with the same updates.
+    /// Returns false, having done nothing, where the backend cannot (then run
+    /// the stages one by one).
+    fn eval_chain(
+        &mut self,
+        _model: &Model<T>,
+        _active: &ActiveSet,
+        _x: &mut Vec3s<T>,
+        _v: &mut Vec3s<T>,
+        _chain: &Chain<T>,
     ) -> bool {
         false
     }

@@ -4,7 +4,7 @@ use std::ops::Range;
 use std::time::{Duration, Instant};
 
 use crate::active::Chunks;
-use crate::backend::{Backend, Block, Pass, PhaseTimes, SharedTally, Update, UpdateInPlace, Work};
+use crate::backend::{Backend, Block, Chain, Pass, PhaseTimes, SharedTally, Update, UpdateInPlace, Work};
 use crate::exec::{Exec, Team};
 use crate::force::list::{ListEval, ListMode};
 use crate::force::stencil::Stencil;
@@ -68,6 +68,8 @@ pub struct Cpu<T> {
     min_parallel: usize,
     /// Whether steps may update one state in place where the layout allows it.
     in_place: bool,
+    /// Whether multi-stage steps may run their stages as one pass where the layout allows it.
+    chains: bool,
     times: PhaseTimes,
 }
 
@@ -99,6 +101,7 @@ impl<T: Real> Cpu<T> {
             grid_list: None,
             min_parallel: crate::force::PAR_MIN_NODES,
             in_place: true,
+            chains: true,
             times: PhaseTimes::default(),
         }
     }
@@ -115,6 +118,14 @@ impl<T: Real> Cpu<T> {
     /// (for comparisons: the bits are the same either way).
     pub fn with_in_place(mut self, on: bool) -> Self {
         self.in_place = on;
+        self
+    }
+
+    /// Whether [`Backend::eval_chain`] runs where it can (the default) or
+    /// always declines, so multi-stage steps run their stages one by one
+    /// (for comparisons: the bits are the same either way).
+    pub fn with_chains(mut self, on: bool) -> Self {
+        self.chains = on;
         self
     }
 
@@ -152,7 +163,7 @@ impl<T: Real> Backend<T> for Cpu<T> {
     fn eval(&mut self, model: &Model<T>, active: &ActiveSet, x: &Vec3s<T>, v: &Vec3s<T>, update: &Update<T>) {
         // A forced stencil on a list model is refused when the backend is chosen; fall back here.
         let layout = self.layout_for(model).unwrap_or(Layout::Pairs);
-        self.timed(active, |cpu, tally| match (&model.springs, layout) {
+        self.timed(active, 1, |cpu, tally| match (&model.springs, layout) {
             (Springs::Grid(g), Layout::Stencil) => {
                 cpu.stencil.eval(&cpu.exec, model, g, active, x, v, update, tally, cpu.min_parallel)
             }
@@ -191,8 +202,30 @@ impl<T: Real> Backend<T> for Cpu<T> {
         if !self.in_place || self.layout_for(model) != Ok(Layout::Stencil) {
             return false;
         }
-        self.timed(active, |cpu, tally| {
+        self.timed(active, 1, |cpu, tally| {
             cpu.stencil.eval_in_place(&cpu.exec, model, g, active, x, v, update, tally, cpu.min_parallel)
+        });
+        true
+    }
+
+    /// The stencil runs a chain on one thread, where a scene is not split
+    /// into bands: bands would each need the rows of their neighbours' stages.
+    /// Elsewhere (threads on large grids, spring lists) the stages run one by one.
+    fn eval_chain(
+        &mut self,
+        model: &Model<T>,
+        active: &ActiveSet,
+        x: &mut Vec3s<T>,
+        v: &mut Vec3s<T>,
+        chain: &Chain<T>,
+    ) -> bool {
+        let Springs::Grid(g) = &model.springs else { return false };
+        let split = self.exec.workers() > 1 && g.w * g.h >= self.min_parallel;
+        if !self.chains || split || self.layout_for(model) != Ok(Layout::Stencil) {
+            return false;
+        }
+        self.timed(active, chain.stages as u64, |cpu, tally| {
+            cpu.stencil.eval_chain(model, g, active, x, v, chain, tally)
         });
         true
     }
@@ -217,10 +250,10 @@ impl<T: Real> Backend<T> for Cpu<T> {
 impl<T: Real> Cpu<T> {
     /// Runs one force evaluation, timing it and splitting the time between
     /// forces and the updates the evaluation handed blocks to.
-    fn timed(&mut self, active: &ActiveSet, eval: impl FnOnce(&mut Self, &SharedTally)) {
+    fn timed(&mut self, active: &ActiveSet, evals: u64, eval: impl FnOnce(&mut Self, &SharedTally)) {
         if active.is_empty() {
             // Everything asleep or pinned: no force is needed.
-            self.times.evals += 1;
+            self.times.evals += evals;
             return;
         }
         let start = Instant::now();
@@ -230,7 +263,7 @@ impl<T: Real> Cpu<T> {
         let t = tally.total();
         // Updates ran on every worker at once; count their wall share.
         let integrate = Duration::from_nanos(t.update_ns / self.exec.workers() as u64).min(total);
-        self.times.add(PhaseTimes { force: total - integrate, integrate, evals: 1, work: t.work });
+        self.times.add(PhaseTimes { force: total - integrate, integrate, evals, work: t.work });
     }
 }
 

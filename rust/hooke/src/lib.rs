@@ -32,7 +32,7 @@ pub mod timestep;
 mod vec3s;
 
 pub use active::ActiveSet;
-pub use backend::{Backend, Block, Out, PhaseTimes, Work};
+pub use backend::{Backend, Block, Chain, ChainRows, Out, PhaseTimes, Work};
 pub use cpu::{BackendError, Cpu, Layout};
 pub use integrator::{
     GlobalSolve, ImplicitEuler, Integrator, IntegratorKind, Projective, ProjectiveSettings, Scheme, SolverStats,

@@ -192,3 +192,87 @@ fn each_integrator_in_place_gives_the_bits_of_its_two_state_step() {
         }
     }
 }
+
+#[test]
+fn chained_stages_give_the_bits_of_stages_one_by_one() {
+    use hooke::model::Floor;
+    // Midpoint's and RK4's stages as one pass over the rows (serial, the
+    // stencil) against the same stages one after the other: the paper cloth
+    // (pinned corners), one with drag and a floor, grids of 2 and 3 rows
+    // (the stages' rows overlap from the start), widths across the kernels'
+    // chunk ends, and each force term left out.
+    let mut floored = ClothSpec { drag: 0.5, ..ClothSpec::new(40, 64) }.build::<f32>().unwrap();
+    floored.model.floor = Some(Floor { height: -0.3, restitution: 0.2, friction: 0.4 });
+    let mut scenes = vec![("paper 40x64".to_string(), ClothSpec::new(40, 64).build::<f32>().unwrap())];
+    scenes.push(("drag and floor".into(), floored));
+    for (w, h) in [(2, 2), (3, 2), (5, 3), (17, 4), (33, 9)] {
+        scenes.push((format!("{w}x{h}"), ClothSpec::new(w, h).build().unwrap()));
+    }
+    scenes.push(("no bending".into(), ClothSpec { bending_k: 0.0, ..ClothSpec::new(19, 7) }.build().unwrap()));
+    scenes.push(("no damping".into(), ClothSpec { damping: 0.0, ..ClothSpec::new(19, 7) }.build().unwrap()));
+    scenes.push(("no gravity".into(), ClothSpec { gravity: [0.0; 3], ..ClothSpec::new(19, 7) }.build().unwrap()));
+    let n = steps() / 4;
+    for kind in [IntegratorKind::Midpoint, IntegratorKind::Rk4] {
+        for (name, scene) in &scenes {
+            let one_by_one = run(scene, kind, Box::new(Cpu::serial().with_chains(false)), n);
+            let two_states = run(scene, kind, Box::new(Cpu::serial().with_chains(false).with_in_place(false)), n);
+            let chained = run(scene, kind, Box::new(Cpu::serial()), n);
+            let threads = run(scene, kind, Box::new(Cpu::threads(3).unwrap().with_min_parallel(0)), n);
+            assert!(same_bits(&one_by_one, &two_states), "{kind:?}, {name}: in place differs");
+            assert!(same_bits(&one_by_one, &chained), "{kind:?}, {name}: the chain differs");
+            assert!(same_bits(&one_by_one, &threads), "{kind:?}, {name}: threads differ");
+            assert!(chained.pos.all_finite() && chained.pos != scene.initial.pos, "{kind:?}, {name}: should move");
+        }
+    }
+    // f64 runs the portable kernel's rows.
+    let scene = ClothSpec::new(21, 13).build::<f64>().unwrap();
+    let run64 = |cpu: Cpu<f64>| {
+        let mut sim = Simulation::new(scene.clone(), IntegratorKind::Rk4, Box::new(cpu), None).unwrap();
+        sim.run(n).unwrap();
+        sim.state().clone()
+    };
+    let (a, b) = (run64(Cpu::serial()), run64(Cpu::serial().with_chains(false)));
+    let bits = |s: &State<f64>| s.pos.x.iter().chain(&s.vel.y).map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&a), bits(&b), "f64: the chain differs");
+}
+
+#[test]
+fn only_the_serial_stencil_runs_a_chain_and_each_stage_sees_each_active_node_once() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    use hooke::{ActiveSet, Chain, ChainRows, Vec3s};
+    let scene = ClothSpec::new(30, 11).build::<f32>().unwrap();
+    let model = &scene.model;
+    let active = ActiveSet::all(model);
+    let seen = [(); 3].map(|_| AtomicUsize::new(0));
+    let shapes = AtomicUsize::new(0);
+    let count = |b: &mut hooke::Block, r: ChainRows<f32>| {
+        seen[r.stage].fetch_add(b.len(), Ordering::Relaxed);
+        // Stage 0 evaluates at the state, the last writes no next point, two sums throughout.
+        let ok = r.at.is_some() == (r.stage > 0)
+            && r.next.is_some() == (r.stage < 2)
+            && r.carried.iter().all(|c| c[0].len() == b.len())
+            && r.a[2].len() == b.len();
+        shapes.fetch_add(usize::from(!ok), Ordering::Relaxed);
+    };
+    let chain = Chain { stages: 3, carried: 2, update: &count };
+    let (mut x, mut v) = (scene.initial.pos.clone(), Vec3s::zeros(model.node_inv_mass.len()));
+    assert!(Cpu::serial().eval_chain(model, &active, &mut x, &mut v, &chain));
+    for (s, n) in seen.iter().enumerate() {
+        assert_eq!(n.load(Ordering::Relaxed), active.node_count(), "stage {s}: each active node once");
+    }
+    assert_eq!(shapes.load(Ordering::Relaxed), 0, "the fields handed to each stage");
+    assert!(active.node_count() < 330, "the pinned corners are not handed over");
+    // Declined, having done nothing: bands (threads on a split grid), spring lists, or switched off.
+    for mut cpu in [
+        Cpu::threads(3).unwrap().with_min_parallel(0),
+        Cpu::serial().with_layout(Some(Layout::Pairs)),
+        Cpu::serial().with_chains(false),
+    ] {
+        let before = seen[0].load(Ordering::Relaxed);
+        assert!(!cpu.eval_chain(model, &active, &mut x, &mut v, &chain));
+        assert_eq!(seen[0].load(Ordering::Relaxed), before);
+    }
+    // Threads on a grid too small to split run it on the calling thread.
+    assert!(Cpu::threads(2).unwrap().eval_chain(model, &active, &mut x, &mut v, &chain));
+}

@@ -12,7 +12,7 @@ use std::ops::Range;
 use std::sync::{Mutex, MutexGuard};
 
 use super::{BLOCK_NODES, Terms, accel, specialised, spring_forces_into};
-use crate::backend::{Block, Out, SharedTally, Tally, Update, UpdateInPlace};
+use crate::backend::{Block, Chain, ChainRows, MAX_CARRIED, Out, SharedTally, Tally, Update, UpdateInPlace};
 use crate::exec::Exec;
 use crate::model::GridSprings;
 use crate::simd::multiversion;
@@ -66,6 +66,7 @@ impl<T: Real> RowScratch<T> {
 pub(crate) struct Stencil<T> {
     scratch: Vec<Mutex<RowScratch<T>>>,
     held: Vec<Mutex<Held<T>>>,
+    chain: ChainScratch<T>,
 }
 
 /// Rows a band hands over only after every band has finished (in place): the
@@ -86,6 +87,102 @@ impl<T: Real> Held<T> {
         let top = if first { band.start..band.start } else { band.start..(band.start + 2).min(band.end) };
         let bottom = if last { band.end..band.end } else { band.end.saturating_sub(2).max(top.end)..band.end };
         self.rows = [top, bottom];
+    }
+}
+
+/// A stage's positions and velocities as the kernels read them: the whole
+/// grid, or a ring of rows (row `j` at slot `j % ring`).
+pub(super) struct Source<'a, T> {
+    pub x: &'a Vec3s<T>,
+    pub v: &'a Vec3s<T>,
+    w: usize,
+    /// Rows in the ring; 0 for the whole grid.
+    ring: usize,
+}
+
+// Not derived: a derive would ask `T: Copy` of the referenced fields.
+impl<T> Clone for Source<'_, T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<T> Copy for Source<'_, T> {}
+
+impl<'a, T> Source<'a, T> {
+    pub(super) fn grid(x: &'a Vec3s<T>, v: &'a Vec3s<T>, w: usize) -> Self {
+        Source { x, v, w, ring: 0 }
+    }
+
+    fn in_ring(x: &'a Vec3s<T>, v: &'a Vec3s<T>, w: usize, ring: usize) -> Self {
+        Source { x, v, w, ring }
+    }
+
+    /// Rows in the ring; 0 for the whole grid.
+    pub(super) fn ring_rows(&self) -> usize {
+        self.ring
+    }
+
+    /// Where row `j` starts in `x` and `v`.
+    #[inline(always)]
+    pub(super) fn base(&self, j: usize) -> usize {
+        if self.ring == 0 { j * self.w } else { j % self.ring * self.w }
+    }
+}
+
+/// One kernel's row of a chain stage: row `j`'s accelerations at `src` into
+/// the first `w` slots of the stage's scratch `acc`, the stage's earlier rows
+/// having gone through the same scratch in order from row 0.
+pub(super) type StageRow<T> = fn(&Model<T>, &GridSprings<T>, Terms, Source<'_, T>, usize, &mut RowScratch<T>);
+
+/// The fastest kernel's [`StageRow`] for `T` on this CPU, and its buffer convention.
+fn stage_kernel<T: Real>() -> (u8, StageRow<T>) {
+    #[cfg(target_arch = "x86_64")]
+    if super::stencil_avx512::applies::<T>() {
+        return (2, super::stencil_avx512::stage_row::<T>);
+    }
+    #[cfg(target_arch = "aarch64")]
+    if super::stencil_neon::applies::<T>() {
+        return (3, super::stencil_neon::stage_row::<T>);
+    }
+    (1, stage_row::<T>)
+}
+
+/// Rows of a stage's point kept in its ring: stage `s + 1` evaluates row `j`
+/// from rows `j..j + 3` of stage `s`'s output, and rows are made in order.
+const POINT_RING: usize = 3;
+
+/// A chain's buffers: each stage's rolling buffers, the rings of the stage
+/// points and the running sums.
+#[derive(Default)]
+pub(crate) struct ChainScratch<T> {
+    rows: Vec<RowScratch<T>>,
+    /// Stage `s + 1`'s point (positions, velocities), `POINT_RING` rows each.
+    points: Vec<[Vec3s<T>; 2]>,
+    /// The running sums, `2 stages - 1` rows each (a row's sums live from its
+    /// stage 0 to its last stage, two rows later a stage).
+    carried: [Vec3s<T>; MAX_CARRIED],
+}
+
+impl<T: Real> ChainScratch<T> {
+    fn fit(&mut self, w: usize, stages: usize, carried: usize, kernel: u8) {
+        self.rows.resize_with(stages, RowScratch::default);
+        for r in &mut self.rows {
+            r.fit(w, 1, kernel);
+        }
+        self.points.resize_with(stages - 1, Default::default);
+        for p in self.points.iter_mut().flatten() {
+            if p.len() != POINT_RING * w {
+                *p = Vec3s::zeros(POINT_RING * w);
+            }
+        }
+        let len = (2 * stages - 1) * w;
+        for (k, c) in self.carried.iter_mut().enumerate() {
+            let want = if k < carried { len } else { 0 };
+            if c.len() != want {
+                *c = Vec3s::zeros(want);
+            }
+        }
     }
 }
 
@@ -139,6 +236,93 @@ impl<T: Real> Stencil<T> {
             b.add_contact_tests(own.contact_tests());
         };
         self.run(exec, model, g, active, xr, vr, &rewrite, tally, min_parallel, true);
+    }
+
+    /// Runs `chain` on the calling thread as one wavefront over the rows:
+    /// at each tick, stage `s` evaluates row `t - 2 s`, whose neighbourhood
+    /// (rows up to `t - 2 s + 2`) stage `s - 1` has just finished. Each
+    /// stage's rows go through its kernel in order from row 0, as in a band
+    /// of one evaluation, so the accelerations have the bits of the stages
+    /// run one by one. The last stage writes row `j` over the state at tick
+    /// `j + 2 (stages - 1)`, after stage 0 read it (up to tick `j`) and every
+    /// stage's update of row `j` has run.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn eval_chain(
+        &mut self,
+        model: &Model<T>,
+        g: &GridSprings<T>,
+        active: &ActiveSet,
+        x: &mut Vec3s<T>,
+        v: &mut Vec3s<T>,
+        chain: &Chain<T>,
+        tally: &SharedTally,
+    ) {
+        let (w, h, stages) = (g.w, g.h, chain.stages);
+        assert!(
+            stages >= 2 && chain.carried <= MAX_CARRIED,
+            "a chain has 2 stages or more, at most {MAX_CARRIED} sums"
+        );
+        let terms = Terms::of(model);
+        let (kernel, stage_row) = stage_kernel::<T>();
+        let sums = 2 * stages - 1;
+        self.chain.fit(w, stages, chain.carried, kernel);
+        let ChainScratch { rows, points, carried } = &mut self.chain;
+        let (xp, vp): (*mut Vec3s<T>, *mut Vec3s<T>) = (x, v);
+        // SAFETY: the last stage writes a row through `xo`/`vo` only after
+        // every read of it through `xr`/`vr` (see above); the fields' lengths
+        // stay fixed throughout.
+        let (xo, vo) = unsafe { (Out::new(&mut *xp), Out::new(&mut *vp)) };
+        let (xr, vr) = unsafe { (&*xp, &*vp) };
+        let mut t = Tally::default();
+        for tick in 0..h + 2 * (stages - 1) {
+            for (s, scratch) in rows.iter_mut().enumerate() {
+                let Some(j) = tick.checked_sub(2 * s).filter(|j| *j < h) else { continue };
+                let (done, ahead) = points.split_at_mut(s);
+                let src = match done.last() {
+                    None => Source::grid(xr, vr, w),
+                    Some([px, pv]) => Source::in_ring(px, pv, w, POINT_RING),
+                };
+                stage_row(model, g, terms, src, j, scratch);
+                let row_nodes = j * w..(j + 1) * w;
+                let (at, sum_at) = (j % POINT_RING * w, j % sums * w);
+                let mut next = ahead.first_mut();
+                if let Some([nx, nv]) = next.as_deref_mut() {
+                    // Nodes the updates skip (pinned) keep their state in the next point.
+                    hold_outside(active, row_nodes.clone(), [xr, vr], [nx, nv], at);
+                }
+                let acc = &scratch.acc;
+                let start = std::time::Instant::now();
+                for nodes in active.nodes_within(row_nodes) {
+                    let (col, len) = (nodes.start - j * w, nodes.len());
+                    let mut outer = Block::new(nodes.clone());
+                    let [xs, vs] = outer.split([&xo, &vo]);
+                    let here = at + col..at + col + len;
+                    let next = next.as_deref_mut().map(|[nx, nv]| [sub(nx, here.clone()), sub(nv, here.clone())]);
+                    let sum = sum_at + col..sum_at + col + len;
+                    let carried = carried
+                        .each_mut()
+                        .map(|c| if c.is_empty() { [&mut [][..], &mut [], &mut []] } else { sub(c, sum.clone()) });
+                    let mut own = Block::new(nodes);
+                    (chain.update)(
+                        &mut own,
+                        ChainRows {
+                            stage: s,
+                            x: xs,
+                            v: vs,
+                            at: done.last().map(|[px, pv]| [part(px, here.clone()), part(pv, here.clone())]),
+                            next,
+                            carried,
+                            a: part(acc, col..col + len),
+                        },
+                    );
+                    t.work.nodes_integrated += len as u64;
+                    t.work.collision_tests += own.contact_tests();
+                }
+                t.update_ns += start.elapsed().as_nanos() as u64;
+            }
+        }
+        t.work.springs_evaluated = stages as u64 * springs_in(g, 0..h, terms.bending);
+        tally.add(&t);
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -276,27 +460,59 @@ impl<T: Real> Band<'_, T> {
 
     /// Springs a band evaluates, counting the rows above it that it recomputes.
     pub(super) fn springs_evaluated(&self, bending: bool) -> u64 {
-        let (w, h) = (self.g.w, self.g.h);
-        let down = |j: usize| if j + 1 < h { w + 2 * (w - 1) } else { 0 };
-        let down_bend = |j: usize| if bending && j + 2 < h { w } else { 0 };
-        let across = (w - 1) + if bending { w.saturating_sub(2) } else { 0 };
-        let r0 = self.rows.start;
-        let mut n = 0;
-        if r0 >= 1 {
-            n += down(r0 - 1) + down_bend(r0 - 1);
-        }
-        if r0 >= 2 {
-            n += down_bend(r0 - 2);
-        }
-        for j in self.rows.clone() {
-            n += across + down(j) + down_bend(j);
-        }
-        n as u64
+        springs_in(self.g, self.rows.clone(), bending)
     }
 }
 
-fn row<T>(f: &Vec3s<T>, w: usize, j: usize, cols: Range<usize>) -> [&[T]; 3] {
-    let r = j * w + cols.start..j * w + cols.end;
+/// Springs evaluated for `rows`, counting the down springs of the two rows
+/// above them that a band recomputes.
+fn springs_in<T>(g: &GridSprings<T>, rows: Range<usize>, bending: bool) -> u64 {
+    let (w, h) = (g.w, g.h);
+    let down = |j: usize| if j + 1 < h { w + 2 * (w - 1) } else { 0 };
+    let down_bend = |j: usize| if bending && j + 2 < h { w } else { 0 };
+    let across = (w - 1) + if bending { w.saturating_sub(2) } else { 0 };
+    let r0 = rows.start;
+    let mut n = 0;
+    if r0 >= 1 {
+        n += down(r0 - 1) + down_bend(r0 - 1);
+    }
+    if r0 >= 2 {
+        n += down_bend(r0 - 2);
+    }
+    for j in rows {
+        n += across + down(j) + down_bend(j);
+    }
+    n as u64
+}
+
+/// Copies the nodes of `row` outside `active` from `from` into `to` from slot `at`.
+fn hold_outside<T: Real>(
+    active: &ActiveSet,
+    row: Range<usize>,
+    from: [&Vec3s<T>; 2],
+    to: [&mut Vec3s<T>; 2],
+    at: usize,
+) {
+    let mut next = row.start;
+    let gaps = active.nodes_within(row.clone()).map(|r| (r.start, r.end)).chain([(row.end, row.end)]);
+    let [tx, tv] = to;
+    for (start, end) in gaps {
+        for (src, dst) in [(from[0], &mut *tx), (from[1], &mut *tv)] {
+            for (d, s) in dst.components_mut().into_iter().zip(src.components()) {
+                d[at + next - row.start..at + start - row.start].copy_from_slice(&s[next..start]);
+            }
+        }
+        next = end;
+    }
+}
+
+/// Nodes `r` of a field.
+fn part<T>(f: &Vec3s<T>, r: Range<usize>) -> [&[T]; 3] {
+    [&f.x[r.clone()], &f.y[r.clone()], &f.z[r]]
+}
+
+fn row<T>(f: &Vec3s<T>, base: usize, cols: Range<usize>) -> [&[T]; 3] {
+    let r = base + cols.start..base + cols.end;
     [&f.x[r.clone()], &f.y[r.clone()], &f.z[r]]
 }
 
@@ -339,38 +555,39 @@ fn band_rows<T: Real>(b: &Band<T>, s: &mut RowScratch<T>, terms: Terms) -> Tally
 #[inline(always)]
 fn down_springs<T: Real, const DAMP: bool, const BEND: bool>(
     g: &GridSprings<T>,
-    x: &Vec3s<T>,
-    v: &Vec3s<T>,
+    src: Source<T>,
     s: &mut RowScratch<T>,
     j: usize,
     bend_only: bool,
 ) {
     let (w, h) = (g.w, g.h);
     let (p2, p3) = (j % 2, j % 3);
+    let (x, v) = (src.x, src.v);
+    let (b0, b1, b2) = (src.base(j), src.base(j + 1), src.base(j + 2));
     if !bend_only {
         if j + 1 < h {
             let all = 0..w;
             spring_forces_into::<T, DAMP>(
-                row(x, w, j, all.clone()),
-                row(x, w, j + 1, all.clone()),
-                row(v, w, j, all.clone()),
-                row(v, w, j + 1, all.clone()),
+                row(x, b0, all.clone()),
+                row(x, b1, all.clone()),
+                row(v, b0, all.clone()),
+                row(v, b1, all.clone()),
                 g.structural,
                 sub(&mut s.v[p2], 0..w),
             );
             spring_forces_into::<T, DAMP>(
-                row(x, w, j, 0..w - 1),
-                row(x, w, j + 1, 1..w),
-                row(v, w, j, 0..w - 1),
-                row(v, w, j + 1, 1..w),
+                row(x, b0, 0..w - 1),
+                row(x, b1, 1..w),
+                row(v, b0, 0..w - 1),
+                row(v, b1, 1..w),
                 g.shear,
                 sub(&mut s.d[p2], 1..w),
             );
             spring_forces_into::<T, DAMP>(
-                row(x, w, j, 1..w),
-                row(x, w, j + 1, 0..w - 1),
-                row(v, w, j, 1..w),
-                row(v, w, j + 1, 0..w - 1),
+                row(x, b0, 1..w),
+                row(x, b1, 0..w - 1),
+                row(v, b0, 1..w),
+                row(v, b1, 0..w - 1),
                 g.shear,
                 sub(&mut s.a[p2], 1..w),
             );
@@ -385,10 +602,10 @@ fn down_springs<T: Real, const DAMP: bool, const BEND: bool>(
     } else if j + 2 < h {
         let all = 0..w;
         spring_forces_into::<T, DAMP>(
-            row(x, w, j, all.clone()),
-            row(x, w, j + 2, all.clone()),
-            row(v, w, j, all.clone()),
-            row(v, w, j + 2, all),
+            row(x, b0, all.clone()),
+            row(x, b2, all.clone()),
+            row(v, b0, all.clone()),
+            row(v, b2, all),
             g.bending,
             sub(&mut s.bv[p3], 0..w),
         );
@@ -403,12 +620,30 @@ fn band_body<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
     s: &mut RowScratch<T>,
     t: &mut Tally,
 ) {
-    let (model, g, x, v, rows) = (b.model, b.g, b.x, b.v, b.rows.clone());
-    let w = g.w;
+    let (model, g, rows) = (b.model, b.g, b.rows.clone());
+    let src = Source::grid(b.x, b.v, g.w);
     let r0 = rows.start;
-    // Prime the rolling buffers with the two rows above the band (zero above the grid).
+    prime::<T, DAMP, BEND>(g, src, s, r0);
+    let mut block_start = r0;
+    for j in rows.clone() {
+        row_body::<T, DAMP, BEND, GRAV>(model, g, src, s, j, (j - block_start) * g.w);
+        if b.block_done(block_start, j) {
+            b.hand_off(block_start, j, s.acc.components(), t);
+            block_start = j + 1;
+        }
+    }
+}
+
+/// Primes the rolling buffers with the two rows above row `r0` (zero above the grid).
+#[inline(always)]
+fn prime<T: Real, const DAMP: bool, const BEND: bool>(
+    g: &GridSprings<T>,
+    src: Source<T>,
+    s: &mut RowScratch<T>,
+    r0: usize,
+) {
     if r0 >= 1 {
-        down_springs::<T, DAMP, BEND>(g, x, v, s, r0 - 1, false);
+        down_springs::<T, DAMP, BEND>(g, src, s, r0 - 1, false);
     } else {
         zero(&mut s.v[1]);
         zero(&mut s.d[1]);
@@ -416,68 +651,112 @@ fn band_body<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
         zero(&mut s.bv[2]);
     }
     if r0 >= 2 {
-        down_springs::<T, DAMP, BEND>(g, x, v, s, r0 - 2, true);
+        down_springs::<T, DAMP, BEND>(g, src, s, r0 - 2, true);
     } else {
         zero(&mut s.bv[(r0 + 1) % 3]);
     }
-    let mut block_start = r0;
-    for j in rows.clone() {
+}
+
+multiversion! {
+    /// Row `j` of a chain stage: its accelerations into the first `w` slots of
+    /// `s.acc`, the rows before it having gone through `s` in order from 0.
+    fn stage_row_into<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
+        model: &Model<T>,
+        g: &GridSprings<T>,
+        src: Source<T>,
+        s: &mut RowScratch<T>,
+        j: usize,
+    ) => stage_row_body
+}
+
+#[inline(always)]
+fn stage_row_body<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
+    model: &Model<T>,
+    g: &GridSprings<T>,
+    src: Source<T>,
+    s: &mut RowScratch<T>,
+    j: usize,
+) {
+    if j == 0 {
+        prime::<T, DAMP, BEND>(g, src, s, 0);
+    }
+    row_body::<T, DAMP, BEND, GRAV>(model, g, src, s, j, 0);
+}
+
+/// The portable kernel's [`StageRow`].
+fn stage_row<T: Real>(
+    model: &Model<T>,
+    g: &GridSprings<T>,
+    terms: Terms,
+    src: Source<T>,
+    j: usize,
+    s: &mut RowScratch<T>,
+) {
+    specialised!(terms, stage_row_into::<T>(model, g, src, s, j));
+}
+
+/// Row `j`'s springs, and its accelerations into `s.acc` from `off`.
+#[inline(always)]
+fn row_body<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
+    model: &Model<T>,
+    g: &GridSprings<T>,
+    src: Source<T>,
+    s: &mut RowScratch<T>,
+    j: usize,
+    off: usize,
+) {
+    let w = g.w;
+    let (x, v, b0) = (src.x, src.v, src.base(j));
+    spring_forces_into::<T, DAMP>(
+        row(x, b0, 0..w - 1),
+        row(x, b0, 1..w),
+        row(v, b0, 0..w - 1),
+        row(v, b0, 1..w),
+        g.structural,
+        sub(&mut s.h, 1..w),
+    );
+    if BEND && w > 2 {
         spring_forces_into::<T, DAMP>(
-            row(x, w, j, 0..w - 1),
-            row(x, w, j, 1..w),
-            row(v, w, j, 0..w - 1),
-            row(v, w, j, 1..w),
-            g.structural,
-            sub(&mut s.h, 1..w),
+            row(x, b0, 0..w - 2),
+            row(x, b0, 2..w),
+            row(v, b0, 0..w - 2),
+            row(v, b0, 2..w),
+            g.bending,
+            sub(&mut s.bh, 2..w),
         );
-        if BEND && w > 2 {
-            spring_forces_into::<T, DAMP>(
-                row(x, w, j, 0..w - 2),
-                row(x, w, j, 2..w),
-                row(v, w, j, 0..w - 2),
-                row(v, w, j, 2..w),
-                g.bending,
-                sub(&mut s.bh, 2..w),
-            );
-        }
-        down_springs::<T, DAMP, BEND>(g, x, v, s, j, false);
-        let (cur, prev) = (j % 2, (j + 1) % 2);
-        let (bcur, bprev) = (j % 3, (j + 1) % 3);
-        let off = (j - block_start) * w;
-        let inv_m = &model.node_inv_mass[j * w..(j + 1) * w];
-        for c in 0..3 {
-            let (hh, bh) = (comp(&s.h, c), comp(&s.bh, c));
-            let (vc, vp) = (comp(&s.v[cur], c), comp(&s.v[prev], c));
-            let (dc, dp) = (comp(&s.d[cur], c), comp(&s.d[prev], c));
-            let (ac, ap) = (comp(&s.a[cur], c), comp(&s.a[prev], c));
-            let (bc, bp) = (comp(&s.bv[bcur], c), comp(&s.bv[bprev], c));
-            let gc = model.gravity[c];
-            let out = match c {
-                0 => &mut s.acc.x,
-                1 => &mut s.acc.y,
-                _ => &mut s.acc.z,
+    }
+    down_springs::<T, DAMP, BEND>(g, src, s, j, false);
+    let (cur, prev) = (j % 2, (j + 1) % 2);
+    let (bcur, bprev) = (j % 3, (j + 1) % 3);
+    let inv_m = &model.node_inv_mass[j * w..(j + 1) * w];
+    for c in 0..3 {
+        let (hh, bh) = (comp(&s.h, c), comp(&s.bh, c));
+        let (vc, vp) = (comp(&s.v[cur], c), comp(&s.v[prev], c));
+        let (dc, dp) = (comp(&s.d[cur], c), comp(&s.d[prev], c));
+        let (ac, ap) = (comp(&s.a[cur], c), comp(&s.a[prev], c));
+        let (bc, bp) = (comp(&s.bv[bcur], c), comp(&s.bv[bprev], c));
+        let gc = model.gravity[c];
+        let out = match c {
+            0 => &mut s.acc.x,
+            1 => &mut s.acc.y,
+            _ => &mut s.acc.z,
+        };
+        let out = &mut out[off..off + w];
+        let (hh, bh, vc, vp) = (&hh[..w + 1], &bh[..w + 2], &vc[..w], &vp[..w]);
+        let (dc, dp, ac, ap) = (&dc[..w + 1], &dp[..w + 1], &ac[..w + 1], &ap[..w + 1]);
+        let (bc, bp, inv_m) = (&bc[..w], &bp[..w], &inv_m[..w]);
+        for i in 0..w {
+            let f = if BEND {
+                (hh[i + 1] - hh[i])
+                    + (bh[i + 2] - bh[i])
+                    + (vc[i] - vp[i])
+                    + (dc[i + 1] - dp[i])
+                    + (ac[i] - ap[i + 1])
+                    + (bc[i] - bp[i])
+            } else {
+                (hh[i + 1] - hh[i]) + (vc[i] - vp[i]) + (dc[i + 1] - dp[i]) + (ac[i] - ap[i + 1])
             };
-            let out = &mut out[off..off + w];
-            let (hh, bh, vc, vp) = (&hh[..w + 1], &bh[..w + 2], &vc[..w], &vp[..w]);
-            let (dc, dp, ac, ap) = (&dc[..w + 1], &dp[..w + 1], &ac[..w + 1], &ap[..w + 1]);
-            let (bc, bp, inv_m) = (&bc[..w], &bp[..w], &inv_m[..w]);
-            for i in 0..w {
-                let f = if BEND {
-                    (hh[i + 1] - hh[i])
-                        + (bh[i + 2] - bh[i])
-                        + (vc[i] - vp[i])
-                        + (dc[i + 1] - dp[i])
-                        + (ac[i] - ap[i + 1])
-                        + (bc[i] - bp[i])
-                } else {
-                    (hh[i + 1] - hh[i]) + (vc[i] - vp[i]) + (dc[i + 1] - dp[i]) + (ac[i] - ap[i + 1])
-                };
-                out[i] = accel::<T, GRAV>(inv_m[i], f, gc);
-            }
-        }
-        if b.block_done(block_start, j) {
-            b.hand_off(block_start, j, s.acc.components(), t);
-            block_start = j + 1;
+            out[i] = accel::<T, GRAV>(inv_m[i], f, gc);
         }
     }
 }

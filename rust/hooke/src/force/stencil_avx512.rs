@@ -13,10 +13,10 @@ use std::any::TypeId;
 use std::arch::x86_64::*;
 
 use super::Terms;
-use super::stencil::{Band, RowScratch};
+use super::stencil::{Band, RowScratch, Source};
 use crate::backend::Tally;
-use crate::model::SpringParams;
-use crate::{Real, Vec3s};
+use crate::model::{GridSprings, SpringParams};
+use crate::{Model, Real, Vec3s};
 
 /// `s` as f32; only called when `T` is f32.
 fn f32s<T: Real>(s: &[T]) -> &[f32] {
@@ -93,6 +93,8 @@ fn mask_below(i0: usize, shift: usize, limit: usize) -> __mmask16 {
 struct Grid<'a> {
     w: usize,
     h: usize,
+    /// Rows of the ring `x` and `v` hold (row `j` at slot `j % ring`); 0: the whole grid.
+    ring: usize,
     x: [&'a [f32]; 3],
     v: [&'a [f32]; 3],
     inv_m: &'a [f32],
@@ -103,12 +105,18 @@ struct Grid<'a> {
 }
 
 impl Grid<'_> {
-    /// 16 nodes of row `j` from column `i`, masked (masked lanes read nothing;
-    /// velocities only with `DAMP`).
+    /// Where row `j` starts in `x` and `v`.
+    #[inline(always)]
+    fn base(&self, j: usize) -> usize {
+        if self.ring == 0 { j * self.w } else { j % self.ring * self.w }
+    }
+
+    /// 16 nodes of the row at `base` from column `i`, masked (masked lanes
+    /// read nothing; velocities only with `DAMP`).
     #[inline]
     #[target_feature(enable = "avx512f")]
-    fn load<const DAMP: bool>(&self, j: usize, i: usize, m: __mmask16) -> Nodes {
-        let at = j * self.w + i;
+    fn load<const DAMP: bool>(&self, base: usize, i: usize, m: __mmask16) -> Nodes {
+        let at = base + i;
         let ld = |s: &[f32]| {
             // SAFETY: lanes outside `m` are not accessed; `m` keeps the rest inside the row.
             unsafe { _mm512_maskz_loadu_ps(m, s.as_ptr().wrapping_add(at)) }
@@ -161,25 +169,26 @@ fn row<const DAMP: bool, const BEND: bool, const GRAV: bool>(
     let below1 = j + 1 < h;
     let below2 = j + 2 < h;
     let zero = _mm512_setzero_ps();
+    let (b0, b1, b2) = (gr.base(j), gr.base(j + 1), gr.base(j + 2));
     let (mut h_prev, mut bh_prev, mut a_prev) = ([zero; 3], [zero; 3], [zero; 3]);
     let mut i0 = 0;
     while i0 < w {
         let m0 = mask_below(i0, 0, w);
         let m1 = mask_below(i0, 1, w);
         let m2 = mask_below(i0, 2, w);
-        let p0 = gr.load::<DAMP>(j, i0, m0);
-        let p1 = gr.load::<DAMP>(j, i0 + 1, m1);
+        let p0 = gr.load::<DAMP>(b0, i0, m0);
+        let p1 = gr.load::<DAMP>(b0, i0 + 1, m1);
         let (mb0, mb1) = if below1 { (m0, m1) } else { (0, 0) };
-        let q0 = gr.load::<DAMP>(j + 1, i0, mb0);
-        let q1 = gr.load::<DAMP>(j + 1, i0 + 1, mb1);
+        let q0 = gr.load::<DAMP>(b1, i0, mb0);
+        let q1 = gr.load::<DAMP>(b1, i0 + 1, mb1);
         let fh = spring::<DAMP>(&p0, &p1, gr.st, m1);
         let fv = spring::<DAMP>(&p0, &q0, gr.st, mb0);
         let fd = spring::<DAMP>(&p0, &q1, gr.sh, mb1);
         let fa = spring::<DAMP>(&p1, &q0, gr.sh, mb1);
         let (fbh, fb) = if BEND {
-            let p2 = gr.load::<DAMP>(j, i0 + 2, m2);
+            let p2 = gr.load::<DAMP>(b0, i0 + 2, m2);
             let mbb = if below2 { m0 } else { 0 };
-            let r0 = gr.load::<DAMP>(j + 2, i0, mbb);
+            let r0 = gr.load::<DAMP>(b2, i0, mbb);
             (spring::<DAMP>(&p0, &p2, gr.bd, m2), spring::<DAMP>(&p0, &r0, gr.bd, mbb))
         } else {
             ([zero; 3], [zero; 3])
@@ -245,18 +254,8 @@ fn band_avx512<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
     s: &mut RowScratch<T>,
     t: &mut Tally,
 ) {
-    let (model, g, x, v, rows) = (b.model, b.g, b.x, b.v, b.rows.clone());
-    let gr = Grid {
-        w: g.w,
-        h: g.h,
-        x: [f32s(&x.x), f32s(&x.y), f32s(&x.z)],
-        v: [f32s(&v.x), f32s(&v.y), f32s(&v.z)],
-        inv_m: f32s(&model.node_inv_mass),
-        g: model.gravity.map(|c| c.to_f64() as f32),
-        st: Spring::new(&g.structural),
-        sh: Spring::new(&g.shear),
-        bd: Spring::new(&g.bending),
-    };
+    let (model, g, rows) = (b.model, b.g, b.rows.clone());
+    let gr = Grid::new(model, g, Source::grid(b.x, b.v, g.w));
     let w = g.w;
     let (bufs, acc) = s.f32_views();
     let mut r = bufs;
@@ -265,6 +264,20 @@ fn band_avx512<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
     for j in r0.saturating_sub(2)..r0 {
         row::<DAMP, BEND, GRAV>(&gr, j, &mut r, None);
     }
+    clear_above(&mut r, r0);
+    let mut block_start = r0;
+    for j in rows.clone() {
+        row::<DAMP, BEND, GRAV>(&gr, j, &mut r, Some((&mut *acc, (j - block_start) * w)));
+        if b.block_done(block_start, j) {
+            // The update takes T slices: T is f32 here, so view them back.
+            b.hand_off(block_start, j, [&acc.x, &acc.y, &acc.z].map(|c| back::<T>(c)), t);
+            block_start = j + 1;
+        }
+    }
+}
+
+/// Zeroes the rolling buffers of the rows above the grid, for a band from row `r0`.
+fn clear_above(r: &mut Rolling, r0: usize) {
     if r0 == 0 {
         for b in [&mut *r.v[1], &mut *r.d[1], &mut *r.a[1]] {
             zero(b);
@@ -274,13 +287,56 @@ fn band_avx512<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
     } else if r0 == 1 {
         zero(r.bv[2]);
     }
-    let mut block_start = r0;
-    for j in rows.clone() {
-        row::<DAMP, BEND, GRAV>(&gr, j, &mut r, Some((&mut *acc, (j - block_start) * w)));
-        if b.block_done(block_start, j) {
-            // The update takes T slices: T is f32 here, so view them back.
-            b.hand_off(block_start, j, [&acc.x, &acc.y, &acc.z].map(|c| back::<T>(c)), t);
-            block_start = j + 1;
+}
+
+/// The kernel's [`super::stencil::StageRow`].
+///
+/// # Panics
+/// If `T` is not f32 or the CPU lacks AVX-512F (callers check [`applies`]).
+pub(crate) fn stage_row<T: Real>(
+    model: &Model<T>,
+    g: &GridSprings<T>,
+    terms: Terms,
+    src: Source<T>,
+    j: usize,
+    s: &mut RowScratch<T>,
+) {
+    assert!(applies::<T>() && is_x86_feature_detected!("avx512f"));
+    // SAFETY: AVX-512F is present (checked above).
+    unsafe { super::specialised!(terms, stage_row_avx512::<T>(model, g, src, j, s)) };
+}
+
+#[target_feature(enable = "avx512f")]
+fn stage_row_avx512<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
+    model: &Model<T>,
+    g: &GridSprings<T>,
+    src: Source<T>,
+    j: usize,
+    s: &mut RowScratch<T>,
+) {
+    let gr = Grid::new(model, g, src);
+    let (mut r, acc) = s.f32_views();
+    if j == 0 {
+        clear_above(&mut r, 0);
+    }
+    row::<DAMP, BEND, GRAV>(&gr, j, &mut r, Some((acc, 0)));
+}
+
+impl<'a> Grid<'a> {
+    #[target_feature(enable = "avx512f")]
+    fn new<T: Real>(model: &'a Model<T>, g: &GridSprings<T>, src: Source<'a, T>) -> Self {
+        let (x, v) = (src.x, src.v);
+        Grid {
+            w: g.w,
+            h: g.h,
+            ring: src.ring_rows(),
+            x: [f32s(&x.x), f32s(&x.y), f32s(&x.z)],
+            v: [f32s(&v.x), f32s(&v.y), f32s(&v.z)],
+            inv_m: f32s(&model.node_inv_mass),
+            g: model.gravity.map(|c| c.to_f64() as f32),
+            st: Spring::new(&g.structural),
+            sh: Spring::new(&g.shear),
+            bd: Spring::new(&g.bending),
         }
     }
 }

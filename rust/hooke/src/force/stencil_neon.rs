@@ -21,10 +21,10 @@ use std::any::TypeId;
 use std::arch::aarch64::*;
 
 use super::Terms;
-use super::stencil::{Band, RowScratch};
+use super::stencil::{Band, RowScratch, Source};
 use crate::backend::Tally;
-use crate::model::SpringParams;
-use crate::{Real, Vec3s};
+use crate::model::{GridSprings, SpringParams};
+use crate::{Model, Real, Vec3s};
 
 /// Columns per register.
 const LANES: usize = 4;
@@ -141,6 +141,8 @@ unsafe fn st<const FULL: bool>(p: *mut f32, n: usize, f: float32x4_t) {
 struct Grid<'a> {
     w: usize,
     h: usize,
+    /// Rows of the ring `x` and `v` hold (row `j` at slot `j % ring`); 0: the whole grid.
+    ring: usize,
     x: [&'a [f32]; 3],
     v: [&'a [f32]; 3],
     inv_m: &'a [f32],
@@ -200,7 +202,8 @@ impl Streams {
                 return [std::ptr::null(); 6];
             }
             let all = [gr.x[0], gr.x[1], gr.x[2], gr.v[0], gr.v[1], gr.v[2]];
-            all.map(|c| c[k * w..(k + 1) * w].as_ptr())
+            let base = if gr.ring == 0 { k * w } else { k % gr.ring * w };
+            all.map(|c| c[base..base + w].as_ptr())
         };
         let wr = |b: &mut Vec3s<f32>, len: usize| -> [*mut f32; 3] {
             [&mut b.x, &mut b.y, &mut b.z].map(|c| c[..len].as_mut_ptr())
@@ -386,18 +389,8 @@ fn band_neon<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
     s: &mut RowScratch<T>,
     t: &mut Tally,
 ) {
-    let (model, g, x, v, rows) = (b.model, b.g, b.x, b.v, b.rows.clone());
-    let gr = Grid {
-        w: g.w,
-        h: g.h,
-        x: [f32s(&x.x), f32s(&x.y), f32s(&x.z)],
-        v: [f32s(&v.x), f32s(&v.y), f32s(&v.z)],
-        inv_m: f32s(&model.node_inv_mass),
-        g: model.gravity.map(|c| c.to_f64() as f32),
-        st: Spring::new(&params(&g.structural)),
-        sh: Spring::new(&params(&g.shear)),
-        bd: Spring::new(&params(&g.bending)),
-    };
+    let (model, g, rows) = (b.model, b.g, b.rows.clone());
+    let gr = Grid::new(model, g, Source::grid(b.x, b.v, g.w));
     let w = g.w;
     let (bufs, acc) = s.f32_views();
     let mut r = bufs;
@@ -406,6 +399,20 @@ fn band_neon<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
     for j in r0.saturating_sub(2)..r0 {
         row::<DAMP, BEND, GRAV, false>(&gr, j, &mut r, None);
     }
+    clear_above(&mut r, r0);
+    let mut block_start = r0;
+    for j in rows.clone() {
+        row::<DAMP, BEND, GRAV, true>(&gr, j, &mut r, Some((&mut *acc, (j - block_start) * w)));
+        if b.block_done(block_start, j) {
+            // The update takes T slices: T is f32 here, so view them back.
+            b.hand_off(block_start, j, [&acc.x, &acc.y, &acc.z].map(|c| back::<T>(c)), t);
+            block_start = j + 1;
+        }
+    }
+}
+
+/// Zeroes the rolling buffers of the rows above the grid, for a band from row `r0`.
+fn clear_above(r: &mut Rolling, r0: usize) {
     if r0 == 0 {
         for b in [&mut *r.v[1], &mut *r.d[1], &mut *r.a[1]] {
             zero(b);
@@ -415,13 +422,56 @@ fn band_neon<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
     } else if r0 == 1 {
         zero(r.bv[2]);
     }
-    let mut block_start = r0;
-    for j in rows.clone() {
-        row::<DAMP, BEND, GRAV, true>(&gr, j, &mut r, Some((&mut *acc, (j - block_start) * w)));
-        if b.block_done(block_start, j) {
-            // The update takes T slices: T is f32 here, so view them back.
-            b.hand_off(block_start, j, [&acc.x, &acc.y, &acc.z].map(|c| back::<T>(c)), t);
-            block_start = j + 1;
+}
+
+/// The kernel's [`super::stencil::StageRow`].
+///
+/// # Panics
+/// If `T` is not f32 or the CPU lacks NEON (callers check [`applies`]).
+pub(crate) fn stage_row<T: Real>(
+    model: &Model<T>,
+    g: &GridSprings<T>,
+    terms: Terms,
+    src: Source<T>,
+    j: usize,
+    s: &mut RowScratch<T>,
+) {
+    assert!(applies::<T>() && std::arch::is_aarch64_feature_detected!("neon"));
+    // SAFETY: NEON is present (checked above).
+    unsafe { super::specialised!(terms, stage_row_neon::<T>(model, g, src, j, s)) };
+}
+
+#[target_feature(enable = "neon")]
+fn stage_row_neon<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
+    model: &Model<T>,
+    g: &GridSprings<T>,
+    src: Source<T>,
+    j: usize,
+    s: &mut RowScratch<T>,
+) {
+    let gr = Grid::new(model, g, src);
+    let (mut r, acc) = s.f32_views();
+    if j == 0 {
+        clear_above(&mut r, 0);
+    }
+    row::<DAMP, BEND, GRAV, true>(&gr, j, &mut r, Some((acc, 0)));
+}
+
+impl<'a> Grid<'a> {
+    #[target_feature(enable = "neon")]
+    fn new<T: Real>(model: &'a Model<T>, g: &GridSprings<T>, src: Source<'a, T>) -> Self {
+        let (x, v) = (src.x, src.v);
+        Grid {
+            w: g.w,
+            h: g.h,
+            ring: src.ring_rows(),
+            x: [f32s(&x.x), f32s(&x.y), f32s(&x.z)],
+            v: [f32s(&v.x), f32s(&v.y), f32s(&v.z)],
+            inv_m: f32s(&model.node_inv_mass),
+            g: model.gravity.map(|c| c.to_f64() as f32),
+            st: Spring::new(&params(&g.structural)),
+            sh: Spring::new(&params(&g.shear)),
+            bd: Spring::new(&params(&g.bending)),
         }
     }
 }

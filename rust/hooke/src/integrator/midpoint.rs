@@ -1,7 +1,7 @@
 //! Explicit midpoint.
 
 use super::{Finish, Integrator, IntegratorKind, TestEquation, advance, advance_in_place, comp, fit};
-use crate::backend::{Backend, Out};
+use crate::backend::{Backend, Block, Chain, ChainRows, Out};
 use crate::lincomb::add_scaled;
 use crate::{ActiveSet, Model, Real, State, Vec3s};
 
@@ -61,6 +61,9 @@ impl<T: Real> Integrator<T> for Midpoint<T> {
         state: &mut State<T>,
         dt: T,
     ) -> bool {
+        if chained(model, active, backend, state, dt) {
+            return true;
+        }
         self.half_step(model, active, backend, state, dt);
         let (xm, vm) = (&self.xm, &self.vm);
         let fin = Finish::new(model, dt);
@@ -102,6 +105,46 @@ impl<T: Real> Midpoint<T> {
         active.hold_fixed(x0, &mut self.xm);
         active.hold_fixed(v0, &mut self.vm);
     }
+}
+
+/// Both evaluations as one pass where the backend can (the half step then
+/// lives for a few rows only); the same sums as `step`, so the same bits.
+fn chained<T: Real>(
+    model: &Model<T>,
+    active: &ActiveSet,
+    backend: &mut dyn Backend<T>,
+    state: &mut State<T>,
+    dt: T,
+) -> bool {
+    let half = dt * T::from_f64(0.5);
+    let fin = Finish::new(model, dt);
+    let update = |b: &mut Block, r: ChainRows<T>| {
+        let ChainRows { x, v, at, next, a, .. } = r;
+        if let Some([xm, vm]) = next {
+            // Stage 0: the half step.
+            for c in 0..3 {
+                let (x0, v0, xm, vm, a) = (&*x[c], &*v[c], &mut *xm[c], &mut *vm[c], a[c]);
+                for i in 0..a.len() {
+                    xm[i] = x0[i] + half * v0[i];
+                    vm[i] = v0[i] + half * a[i];
+                }
+            }
+        } else if let Some([_, vm]) = at {
+            // Stage 1: the step with the half step's slope.
+            for c in 0..3 {
+                add_scaled(x[c], dt, vm[c]);
+                add_scaled(v[c], dt, a[c]);
+            }
+            let tests = fin.apply(b.range(), x, v);
+            b.add_contact_tests(tests);
+        }
+    };
+    let chain = Chain { stages: 2, carried: 0, update: &update };
+    if !backend.eval_chain(model, active, &mut state.pos, &mut state.vel, &chain) {
+        return false;
+    }
+    advance_in_place(state, dt);
+    true
 }
 
 /// One step on the linear test equation (the stability analysis reads it).

@@ -1,7 +1,7 @@
 //! Classic 4th-order Runge-Kutta.
 
-use super::{Finish, Integrator, IntegratorKind, TestEquation, advance, comp, fit};
-use crate::backend::{Backend, Out};
+use super::{Finish, Integrator, IntegratorKind, TestEquation, advance, advance_in_place, comp, fit};
+use crate::backend::{Backend, Block, Chain, ChainRows, Out};
 use crate::{ActiveSet, Model, Real, State, Vec3s};
 
 /// Classic RK4 on (x, v). Fourth order; stable on the imaginary axis for
@@ -133,6 +133,76 @@ impl<T: Real> Integrator<T> for Rk4<T> {
             b.add_contact_tests(tests);
         });
         advance(s_in, s_out, dt);
+    }
+
+    /// The four stages as one pass where the backend can, the stage points
+    /// and the two sums living for a few rows; the same sums as `step`, so the
+    /// same bits. Elsewhere RK4 steps into a second state.
+    fn step_in_place(
+        &mut self,
+        model: &Model<T>,
+        active: &ActiveSet,
+        backend: &mut dyn Backend<T>,
+        state: &mut State<T>,
+        dt: T,
+    ) -> bool {
+        let half = dt * T::from_f64(0.5);
+        let sixth = dt / T::from_f64(6.0);
+        let third = dt / T::from_f64(3.0);
+        let dt2_6 = dt * sixth;
+        let fin = Finish::new(model, dt);
+        let update = |b: &mut Block, r: ChainRows<T>| {
+            let ChainRows { stage, x, v, at, next, carried: [xo, vo], a } = r;
+            match (at, next) {
+                // Stage 1: the stage-2 point, and the sums begun.
+                (None, Some([xs, vs])) => {
+                    for c in 0..3 {
+                        let (x0, v0, a) = (&*x[c], &*v[c], a[c]);
+                        let (xs, vs, xo, vo) = (&mut *xs[c], &mut *vs[c], &mut *xo[c], &mut *vo[c]);
+                        for i in 0..a.len() {
+                            xs[i] = x0[i] + half * v0[i];
+                            vs[i] = v0[i] + half * a[i];
+                            xo[i] = x0[i] + dt * v0[i] + dt2_6 * a[i];
+                            vo[i] = v0[i] + sixth * a[i];
+                        }
+                    }
+                }
+                // Stages 2 and 3: the next point, and the sums.
+                (Some([_, v_at]), Some([xs, vs])) => {
+                    let step = if stage == 1 { half } else { dt };
+                    for c in 0..3 {
+                        let (x0, v0, v_at, a) = (&*x[c], &*v[c], v_at[c], a[c]);
+                        let (xs, vs, xo, vo) = (&mut *xs[c], &mut *vs[c], &mut *xo[c], &mut *vo[c]);
+                        for i in 0..a.len() {
+                            xs[i] = x0[i] + step * v_at[i];
+                            vs[i] = v0[i] + step * a[i];
+                            xo[i] += dt2_6 * a[i];
+                            vo[i] += third * a[i];
+                        }
+                    }
+                }
+                // Stage 4: the velocity sum completed, over the state, then the finishing step.
+                (Some(_), None) => {
+                    for c in 0..3 {
+                        let (xo, vo, a) = (&*xo[c], &*vo[c], a[c]);
+                        let (x, v) = (&mut *x[c], &mut *v[c]);
+                        for i in 0..a.len() {
+                            x[i] = xo[i];
+                            v[i] = vo[i] + sixth * a[i];
+                        }
+                    }
+                    let tests = fin.apply(b.range(), x, v);
+                    b.add_contact_tests(tests);
+                }
+                (None, None) => {}
+            }
+        };
+        let chain = Chain { stages: 4, carried: 2, update: &update };
+        if !backend.eval_chain(model, active, &mut state.pos, &mut state.vel, &chain) {
+            return false;
+        }
+        advance_in_place(state, dt);
+        true
     }
 }
 
