@@ -73,3 +73,131 @@ fn dot_body<T: Real>(a: &[T], b: &[T]) -> f64 {
     }
     acc.iter().sum()
 }
+
+multiversion! {
+    /// A Runge-Kutta step's first stage at a node: the next point
+    /// `xn = x0 + s v0`, `vn = v0 + s a`, and the sums begun,
+    /// `sx = x0 + dt v0 + wx a`, `sv = v0 + wv a`.
+    pub fn rk_first<T: Real>(
+        xn: &mut [T],
+        vn: &mut [T],
+        sx: &mut [T],
+        sv: &mut [T],
+        x0: &[T],
+        v0: &[T],
+        a: &[T],
+        s: T,
+        dt: T,
+        wx: T,
+        wv: T,
+    ) => rk_first_body
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn rk_first_body<T: Real>(
+    xn: &mut [T],
+    vn: &mut [T],
+    sx: &mut [T],
+    sv: &mut [T],
+    x0: &[T],
+    v0: &[T],
+    a: &[T],
+    s: T,
+    dt: T,
+    wx: T,
+    wv: T,
+) {
+    let n = a.len();
+    let (xn, vn, sx, sv, x0, v0) = (&mut xn[..n], &mut vn[..n], &mut sx[..n], &mut sv[..n], &x0[..n], &v0[..n]);
+    for i in 0..n {
+        xn[i] = x0[i] + s * v0[i];
+        vn[i] = v0[i] + s * a[i];
+        sx[i] = x0[i] + dt * v0[i] + wx * a[i];
+        sv[i] = v0[i] + wv * a[i];
+    }
+}
+
+multiversion! {
+    /// A later Runge-Kutta stage at a node, evaluated at velocity `v`: the next
+    /// point `xn = x0 + s v`, `vn = v0 + s a`, and the sums `sx += wx a`, `sv += wv a`.
+    pub fn rk_stage<T: Real>(
+        xn: &mut [T],
+        vn: &mut [T],
+        sx: &mut [T],
+        sv: &mut [T],
+        x0: &[T],
+        v0: &[T],
+        v: &[T],
+        a: &[T],
+        s: T,
+        wx: T,
+        wv: T,
+    ) => rk_stage_body
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn rk_stage_body<T: Real>(
+    xn: &mut [T],
+    vn: &mut [T],
+    sx: &mut [T],
+    sv: &mut [T],
+    x0: &[T],
+    v0: &[T],
+    v: &[T],
+    a: &[T],
+    s: T,
+    wx: T,
+    wv: T,
+) {
+    let n = a.len();
+    let (xn, vn, sx, sv) = (&mut xn[..n], &mut vn[..n], &mut sx[..n], &mut sv[..n]);
+    let (x0, v0, v) = (&x0[..n], &v0[..n], &v[..n]);
+    for i in 0..n {
+        xn[i] = x0[i] + s * v[i];
+        vn[i] = v0[i] + s * a[i];
+        sx[i] += wx * a[i];
+        sv[i] += wv * a[i];
+    }
+}
+
+multiversion! {
+    /// [`rk_stage`] over the stage's own point: `x = x0 + s v`, then `v = v0 + s a`.
+    pub fn rk_stage_in_place<T: Real>(
+        x: &mut [T],
+        v: &mut [T],
+        sx: &mut [T],
+        sv: &mut [T],
+        x0: &[T],
+        v0: &[T],
+        a: &[T],
+        s: T,
+        wx: T,
+        wv: T,
+    ) => rk_stage_in_place_body
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn rk_stage_in_place_body<T: Real>(
+    x: &mut [T],
+    v: &mut [T],
+    sx: &mut [T],
+    sv: &mut [T],
+    x0: &[T],
+    v0: &[T],
+    a: &[T],
+    s: T,
+    wx: T,
+    wv: T,
+) {
+    let n = a.len();
+    let (x, v, sx, sv, x0, v0) = (&mut x[..n], &mut v[..n], &mut sx[..n], &mut sv[..n], &x0[..n], &v0[..n]);
+    for i in 0..n {
+        x[i] = x0[i] + s * v[i];
+        v[i] = v0[i] + s * a[i];
+        sx[i] += wx * a[i];
+        sv[i] += wv * a[i];
+    }
+}

@@ -200,12 +200,13 @@ fn chained_stages_give_the_bits_of_stages_one_by_one() {
     // stencil) against the same stages one after the other: the paper cloth
     // (pinned corners), one with drag and a floor, grids of 2 and 3 rows
     // (the stages' rows overlap from the start), widths across the kernels'
-    // chunk ends, and each force term left out.
+    // chunk ends, wide grids whose blocks are 6 rows and 1 row (their rings
+    // wrap often), and each force term left out.
     let mut floored = ClothSpec { drag: 0.5, ..ClothSpec::new(40, 64) }.build::<f32>().unwrap();
     floored.model.floor = Some(Floor { height: -0.3, restitution: 0.2, friction: 0.4 });
     let mut scenes = vec![("paper 40x64".to_string(), ClothSpec::new(40, 64).build::<f32>().unwrap())];
     scenes.push(("drag and floor".into(), floored));
-    for (w, h) in [(2, 2), (3, 2), (5, 3), (17, 4), (33, 9)] {
+    for (w, h) in [(2, 2), (3, 2), (5, 3), (17, 4), (33, 9), (300, 17), (2100, 6)] {
         scenes.push((format!("{w}x{h}"), ClothSpec::new(w, h).build().unwrap()));
     }
     scenes.push(("no bending".into(), ClothSpec { bending_k: 0.0, ..ClothSpec::new(19, 7) }.build().unwrap()));

@@ -130,55 +130,59 @@ impl<'a, T> Source<'a, T> {
     }
 }
 
-/// One kernel's row of a chain stage: row `j`'s accelerations at `src` into
-/// the first `w` slots of the stage's scratch `acc`, the stage's earlier rows
+/// One kernel's rows of a chain stage: the accelerations of `rows` at `src`
+/// into the stage's scratch `acc` from slot 0, the stage's earlier rows
 /// having gone through the same scratch in order from row 0.
-pub(super) type StageRow<T> = fn(&Model<T>, &GridSprings<T>, Terms, Source<'_, T>, usize, &mut RowScratch<T>);
+pub(super) type StageRows<T> = fn(&Model<T>, &GridSprings<T>, Terms, Source<'_, T>, Range<usize>, &mut RowScratch<T>);
 
-/// The fastest kernel's [`StageRow`] for `T` on this CPU, and its buffer convention.
-fn stage_kernel<T: Real>() -> (u8, StageRow<T>) {
+/// The fastest kernel's [`StageRows`] for `T` on this CPU, and its buffer convention.
+fn stage_kernel<T: Real>() -> (u8, StageRows<T>) {
     #[cfg(target_arch = "x86_64")]
     if super::stencil_avx512::applies::<T>() {
-        return (2, super::stencil_avx512::stage_row::<T>);
+        return (2, super::stencil_avx512::stage_rows::<T>);
     }
     #[cfg(target_arch = "aarch64")]
     if super::stencil_neon::applies::<T>() {
-        return (3, super::stencil_neon::stage_row::<T>);
+        return (3, super::stencil_neon::stage_rows::<T>);
     }
-    (1, stage_row::<T>)
+    (1, stage_rows::<T>)
 }
 
-/// Rows of a stage's point kept in its ring: stage `s + 1` evaluates row `j`
-/// from rows `j..j + 3` of stage `s`'s output, and rows are made in order.
-const POINT_RING: usize = 3;
-
 /// A chain's buffers: each stage's rolling buffers, the rings of the stage
-/// points and the running sums.
+/// points and the running sums, for blocks of `block` rows.
+///
+/// At tick `t` stage `s` takes rows `t b - 2 s .. (t + 1) b - 2 s`, having
+/// stage `s - 1`'s points up to two rows past them; so a point ring holds
+/// `b + 2` rows (row `j` at slot `j % (b + 2)`), and a sum, alive from stage
+/// 0 to the last, `b + 2 (stages - 1)`.
 #[derive(Default)]
 pub(crate) struct ChainScratch<T> {
     rows: Vec<RowScratch<T>>,
-    /// Stage `s + 1`'s point (positions, velocities), `POINT_RING` rows each.
+    /// Stage `s + 1`'s point (positions, velocities).
     points: Vec<[Vec3s<T>; 2]>,
-    /// The running sums, `2 stages - 1` rows each (a row's sums live from its
-    /// stage 0 to its last stage, two rows later a stage).
     carried: [Vec3s<T>; MAX_CARRIED],
 }
 
+/// Ring rows of a chain's points and of its sums, for blocks of `block` rows.
+fn chain_rings(block: usize, stages: usize) -> (usize, usize) {
+    (block + 2, block + 2 * (stages - 1))
+}
+
 impl<T: Real> ChainScratch<T> {
-    fn fit(&mut self, w: usize, stages: usize, carried: usize, kernel: u8) {
+    fn fit(&mut self, w: usize, block: usize, stages: usize, carried: usize, kernel: u8) {
+        let (point_rows, sum_rows) = chain_rings(block, stages);
         self.rows.resize_with(stages, RowScratch::default);
         for r in &mut self.rows {
-            r.fit(w, 1, kernel);
+            r.fit(w, block, kernel);
         }
         self.points.resize_with(stages - 1, Default::default);
         for p in self.points.iter_mut().flatten() {
-            if p.len() != POINT_RING * w {
-                *p = Vec3s::zeros(POINT_RING * w);
+            if p.len() != point_rows * w {
+                *p = Vec3s::zeros(point_rows * w);
             }
         }
-        let len = (2 * stages - 1) * w;
         for (k, c) in self.carried.iter_mut().enumerate() {
-            let want = if k < carried { len } else { 0 };
+            let want = if k < carried { sum_rows * w } else { 0 };
             if c.len() != want {
                 *c = Vec3s::zeros(want);
             }
@@ -239,13 +243,14 @@ impl<T: Real> Stencil<T> {
     }
 
     /// Runs `chain` on the calling thread as one wavefront over the rows:
-    /// at each tick, stage `s` evaluates row `t - 2 s`, whose neighbourhood
-    /// (rows up to `t - 2 s + 2`) stage `s - 1` has just finished. Each
-    /// stage's rows go through its kernel in order from row 0, as in a band
-    /// of one evaluation, so the accelerations have the bits of the stages
-    /// run one by one. The last stage writes row `j` over the state at tick
-    /// `j + 2 (stages - 1)`, after stage 0 read it (up to tick `j`) and every
-    /// stage's update of row `j` has run.
+    /// at each tick every stage takes the next block of rows, stage `s` two
+    /// rows behind stage `s - 1`, whose points there (and two rows further)
+    /// are then made. Each stage's rows go through its kernel in order from
+    /// row 0, as in a band of one evaluation, so the accelerations have the
+    /// bits of the stages run one by one. Stages run in order within a tick,
+    /// so the last one writes its rows over the state after stage 0 and the
+    /// other stages' updates have read them (stage 0 reads two rows past its
+    /// block; the last stage writes `2 (stages - 1)` rows behind it).
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn eval_chain(
         &mut self,
@@ -263,9 +268,10 @@ impl<T: Real> Stencil<T> {
             "a chain has 2 stages or more, at most {MAX_CARRIED} sums"
         );
         let terms = Terms::of(model);
-        let (kernel, stage_row) = stage_kernel::<T>();
-        let sums = 2 * stages - 1;
-        self.chain.fit(w, stages, chain.carried, kernel);
+        let (kernel, stage_rows) = stage_kernel::<T>();
+        let block = (BLOCK_NODES / w).max(1);
+        let (point_rows, sum_rows) = chain_rings(block, stages);
+        self.chain.fit(w, block, stages, chain.carried, kernel);
         let ChainScratch { rows, points, carried } = &mut self.chain;
         let (xp, vp): (*mut Vec3s<T>, *mut Vec3s<T>) = (x, v);
         // SAFETY: the last stage writes a row through `xo`/`vo` only after
@@ -274,49 +280,61 @@ impl<T: Real> Stencil<T> {
         let (xo, vo) = unsafe { (Out::new(&mut *xp), Out::new(&mut *vp)) };
         let (xr, vr) = unsafe { (&*xp, &*vp) };
         let mut t = Tally::default();
-        for tick in 0..h + 2 * (stages - 1) {
+        let ticks = (h + 2 * (stages - 1)).div_ceil(block);
+        for tick in 0..ticks {
             for (s, scratch) in rows.iter_mut().enumerate() {
-                let Some(j) = tick.checked_sub(2 * s).filter(|j| *j < h) else { continue };
+                let rows_at = |k: usize| (k * block).saturating_sub(2 * s).min(h);
+                let (lo, hi) = (rows_at(tick), rows_at(tick + 1));
+                if lo == hi {
+                    continue;
+                }
                 let (done, ahead) = points.split_at_mut(s);
                 let src = match done.last() {
                     None => Source::grid(xr, vr, w),
-                    Some([px, pv]) => Source::in_ring(px, pv, w, POINT_RING),
+                    Some([px, pv]) => Source::in_ring(px, pv, w, point_rows),
                 };
-                stage_row(model, g, terms, src, j, scratch);
-                let row_nodes = j * w..(j + 1) * w;
-                let (at, sum_at) = (j % POINT_RING * w, j % sums * w);
-                let mut next = ahead.first_mut();
-                if let Some([nx, nv]) = next.as_deref_mut() {
-                    // Nodes the updates skip (pinned) keep their state in the next point.
-                    hold_outside(active, row_nodes.clone(), [xr, vr], [nx, nv], at);
-                }
+                stage_rows(model, g, terms, src, lo..hi, scratch);
                 let acc = &scratch.acc;
+                let mut next = ahead.first_mut();
                 let start = std::time::Instant::now();
-                for nodes in active.nodes_within(row_nodes) {
-                    let (col, len) = (nodes.start - j * w, nodes.len());
-                    let mut outer = Block::new(nodes.clone());
-                    let [xs, vs] = outer.split([&xo, &vo]);
-                    let here = at + col..at + col + len;
-                    let next = next.as_deref_mut().map(|[nx, nv]| [sub(nx, here.clone()), sub(nv, here.clone())]);
-                    let sum = sum_at + col..sum_at + col + len;
-                    let carried = carried
-                        .each_mut()
-                        .map(|c| if c.is_empty() { [&mut [][..], &mut [], &mut []] } else { sub(c, sum.clone()) });
-                    let mut own = Block::new(nodes);
-                    (chain.update)(
-                        &mut own,
-                        ChainRows {
-                            stage: s,
-                            x: xs,
-                            v: vs,
-                            at: done.last().map(|[px, pv]| [part(px, here.clone()), part(pv, here.clone())]),
-                            next,
-                            carried,
-                            a: part(acc, col..col + len),
-                        },
-                    );
-                    t.work.nodes_integrated += len as u64;
-                    t.work.collision_tests += own.contact_tests();
+                // Runs of rows whose ring slots do not wrap.
+                let mut j0 = lo;
+                while j0 < hi {
+                    let j1 = hi.min(j0 + point_rows - j0 % point_rows).min(j0 + sum_rows - j0 % sum_rows);
+                    let (at, sum_at) = (j0 % point_rows * w, j0 % sum_rows * w);
+                    let run = j0 * w..j1 * w;
+                    if let Some([nx, nv]) = next.as_deref_mut() {
+                        // Nodes the updates skip (pinned) keep their state in the next point.
+                        hold_outside(active, run.clone(), [xr, vr], [nx, nv], at);
+                    }
+                    for nodes in active.nodes_within(run.clone()) {
+                        let (col, len) = (nodes.start - run.start, nodes.len());
+                        let mut outer = Block::new(nodes.clone());
+                        let [xs, vs] = outer.split([&xo, &vo]);
+                        let here = at + col..at + col + len;
+                        let next = next.as_deref_mut().map(|[nx, nv]| [sub(nx, here.clone()), sub(nv, here.clone())]);
+                        let sum = sum_at + col..sum_at + col + len;
+                        let carried = carried
+                            .each_mut()
+                            .map(|c| if c.is_empty() { [&mut [][..], &mut [], &mut []] } else { sub(c, sum.clone()) });
+                        let a = (j0 - lo) * w + col;
+                        let mut own = Block::new(nodes);
+                        (chain.update)(
+                            &mut own,
+                            ChainRows {
+                                stage: s,
+                                x: xs,
+                                v: vs,
+                                at: done.last().map(|[px, pv]| [part(px, here.clone()), part(pv, here.clone())]),
+                                next,
+                                carried,
+                                a: part(acc, a..a + len),
+                            },
+                        );
+                        t.work.nodes_integrated += len as u64;
+                        t.work.collision_tests += own.contact_tests();
+                    }
+                    j0 = j1;
                 }
                 t.update_ns += start.elapsed().as_nanos() as u64;
             }
@@ -658,41 +676,43 @@ fn prime<T: Real, const DAMP: bool, const BEND: bool>(
 }
 
 multiversion! {
-    /// Row `j` of a chain stage: its accelerations into the first `w` slots of
-    /// `s.acc`, the rows before it having gone through `s` in order from 0.
-    fn stage_row_into<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
+    /// Rows of a chain stage: their accelerations into `s.acc` from slot 0,
+    /// the stage's earlier rows having gone through `s` in order from row 0.
+    fn stage_rows_into<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
         model: &Model<T>,
         g: &GridSprings<T>,
         src: Source<T>,
         s: &mut RowScratch<T>,
-        j: usize,
-    ) => stage_row_body
+        rows: Range<usize>,
+    ) => stage_rows_body
 }
 
 #[inline(always)]
-fn stage_row_body<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
+fn stage_rows_body<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
     model: &Model<T>,
     g: &GridSprings<T>,
     src: Source<T>,
     s: &mut RowScratch<T>,
-    j: usize,
+    rows: Range<usize>,
 ) {
-    if j == 0 {
-        prime::<T, DAMP, BEND>(g, src, s, 0);
+    for j in rows.clone() {
+        if j == 0 {
+            prime::<T, DAMP, BEND>(g, src, s, 0);
+        }
+        row_body::<T, DAMP, BEND, GRAV>(model, g, src, s, j, (j - rows.start) * g.w);
     }
-    row_body::<T, DAMP, BEND, GRAV>(model, g, src, s, j, 0);
 }
 
-/// The portable kernel's [`StageRow`].
-fn stage_row<T: Real>(
+/// The portable kernel's [`StageRows`].
+fn stage_rows<T: Real>(
     model: &Model<T>,
     g: &GridSprings<T>,
     terms: Terms,
     src: Source<T>,
-    j: usize,
+    rows: Range<usize>,
     s: &mut RowScratch<T>,
 ) {
-    specialised!(terms, stage_row_into::<T>(model, g, src, s, j));
+    specialised!(terms, stage_rows_into::<T>(model, g, src, s, rows));
 }
 
 /// Row `j`'s springs, and its accelerations into `s.acc` from `off`.

@@ -11,6 +11,7 @@
 
 use std::any::TypeId;
 use std::arch::x86_64::*;
+use std::ops::Range;
 
 use super::Terms;
 use super::stencil::{Band, RowScratch, Source};
@@ -289,37 +290,40 @@ fn clear_above(r: &mut Rolling, r0: usize) {
     }
 }
 
-/// The kernel's [`super::stencil::StageRow`].
+/// The kernel's [`super::stencil::StageRows`].
 ///
 /// # Panics
 /// If `T` is not f32 or the CPU lacks AVX-512F (callers check [`applies`]).
-pub(crate) fn stage_row<T: Real>(
+pub(crate) fn stage_rows<T: Real>(
     model: &Model<T>,
     g: &GridSprings<T>,
     terms: Terms,
     src: Source<T>,
-    j: usize,
+    rows: Range<usize>,
     s: &mut RowScratch<T>,
 ) {
     assert!(applies::<T>() && is_x86_feature_detected!("avx512f"));
     // SAFETY: AVX-512F is present (checked above).
-    unsafe { super::specialised!(terms, stage_row_avx512::<T>(model, g, src, j, s)) };
+    unsafe { super::specialised!(terms, stage_rows_avx512::<T>(model, g, src, rows, s)) };
 }
 
 #[target_feature(enable = "avx512f")]
-fn stage_row_avx512<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
+fn stage_rows_avx512<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
     model: &Model<T>,
     g: &GridSprings<T>,
     src: Source<T>,
-    j: usize,
+    rows: Range<usize>,
     s: &mut RowScratch<T>,
 ) {
     let gr = Grid::new(model, g, src);
     let (mut r, acc) = s.f32_views();
-    if j == 0 {
-        clear_above(&mut r, 0);
+    let w = g.w;
+    for j in rows.clone() {
+        if j == 0 {
+            clear_above(&mut r, 0);
+        }
+        row::<DAMP, BEND, GRAV>(&gr, j, &mut r, Some((&mut *acc, (j - rows.start) * w)));
     }
-    row::<DAMP, BEND, GRAV>(&gr, j, &mut r, Some((acc, 0)));
 }
 
 impl<'a> Grid<'a> {

@@ -19,6 +19,7 @@
 
 use std::any::TypeId;
 use std::arch::aarch64::*;
+use std::ops::Range;
 
 use super::Terms;
 use super::stencil::{Band, RowScratch, Source};
@@ -424,37 +425,40 @@ fn clear_above(r: &mut Rolling, r0: usize) {
     }
 }
 
-/// The kernel's [`super::stencil::StageRow`].
+/// The kernel's [`super::stencil::StageRows`].
 ///
 /// # Panics
 /// If `T` is not f32 or the CPU lacks NEON (callers check [`applies`]).
-pub(crate) fn stage_row<T: Real>(
+pub(crate) fn stage_rows<T: Real>(
     model: &Model<T>,
     g: &GridSprings<T>,
     terms: Terms,
     src: Source<T>,
-    j: usize,
+    rows: Range<usize>,
     s: &mut RowScratch<T>,
 ) {
     assert!(applies::<T>() && std::arch::is_aarch64_feature_detected!("neon"));
     // SAFETY: NEON is present (checked above).
-    unsafe { super::specialised!(terms, stage_row_neon::<T>(model, g, src, j, s)) };
+    unsafe { super::specialised!(terms, stage_rows_neon::<T>(model, g, src, rows, s)) };
 }
 
 #[target_feature(enable = "neon")]
-fn stage_row_neon<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
+fn stage_rows_neon<T: Real, const DAMP: bool, const BEND: bool, const GRAV: bool>(
     model: &Model<T>,
     g: &GridSprings<T>,
     src: Source<T>,
-    j: usize,
+    rows: Range<usize>,
     s: &mut RowScratch<T>,
 ) {
     let gr = Grid::new(model, g, src);
     let (mut r, acc) = s.f32_views();
-    if j == 0 {
-        clear_above(&mut r, 0);
+    let w = g.w;
+    for j in rows.clone() {
+        if j == 0 {
+            clear_above(&mut r, 0);
+        }
+        row::<DAMP, BEND, GRAV, true>(&gr, j, &mut r, Some((&mut *acc, (j - rows.start) * w)));
     }
-    row::<DAMP, BEND, GRAV, true>(&gr, j, &mut r, Some((acc, 0)));
 }
 
 impl<'a> Grid<'a> {

@@ -2,7 +2,7 @@
 
 use super::{Finish, Integrator, IntegratorKind, TestEquation, advance, advance_in_place, comp, fit};
 use crate::backend::{Backend, Block, Chain, ChainRows, Out};
-use crate::lincomb::add_scaled;
+use crate::lincomb::{add_scaled, axpy};
 use crate::{ActiveSet, Model, Real, State, Vec3s};
 
 /// Explicit midpoint (RK2): evaluate at the half step, advance with that slope.
@@ -38,11 +38,8 @@ impl<T: Real> Integrator<T> for Midpoint<T> {
             let [x1, v1] = b.split([&xo, &vo]);
             for c in 0..3 {
                 let (x0, v0, vm) = (&comp(x0, c)[r.clone()], &comp(v0, c)[r.clone()], &comp(vm, c)[r.clone()]);
-                let (x1, v1, a) = (&mut *x1[c], &mut *v1[c], a[c]);
-                for i in 0..r.len() {
-                    x1[i] = x0[i] + dt * vm[i];
-                    v1[i] = v0[i] + dt * a[i];
-                }
+                axpy(x1[c], x0, dt, vm);
+                axpy(v1[c], v0, dt, a[c]);
             }
             let tests = fin.apply(r, x1, v1);
             b.add_contact_tests(tests);
@@ -95,11 +92,8 @@ impl<T: Real> Midpoint<T> {
             let [xm, vm] = b.split([&xm, &vm]);
             for c in 0..3 {
                 let (x0, v0) = (&comp(x0, c)[r.clone()], &comp(v0, c)[r.clone()]);
-                let (xm, vm, a) = (&mut *xm[c], &mut *vm[c], a[c]);
-                for i in 0..r.len() {
-                    xm[i] = x0[i] + half * v0[i];
-                    vm[i] = v0[i] + half * a[i];
-                }
+                axpy(xm[c], x0, half, v0);
+                axpy(vm[c], v0, half, a[c]);
             }
         });
         active.hold_fixed(x0, &mut self.xm);
@@ -123,11 +117,8 @@ fn chained<T: Real>(
         if let Some([xm, vm]) = next {
             // Stage 0: the half step.
             for c in 0..3 {
-                let (x0, v0, xm, vm, a) = (&*x[c], &*v[c], &mut *xm[c], &mut *vm[c], a[c]);
-                for i in 0..a.len() {
-                    xm[i] = x0[i] + half * v0[i];
-                    vm[i] = v0[i] + half * a[i];
-                }
+                axpy(xm[c], x[c], half, v[c]);
+                axpy(vm[c], v[c], half, a[c]);
             }
         } else if let Some([_, vm]) = at {
             // Stage 1: the step with the half step's slope.

@@ -2,12 +2,18 @@
 
 use super::{Finish, Integrator, IntegratorKind, TestEquation, advance, advance_in_place, comp, fit};
 use crate::backend::{Backend, Block, Chain, ChainRows, Out};
+use crate::lincomb::{add_scaled, axpy, rk_first, rk_stage, rk_stage_in_place};
 use crate::{ActiveSet, Model, Real, State, Vec3s};
 
 /// Classic RK4 on (x, v). Fourth order; stable on the imaginary axis for
-/// `dt < 2√2/ω_max`. Stages 2 and 3 write the next stage over their own where
-/// the backend evaluates in place (the stencil), else into a second scratch
-/// state, so a stage never writes what its evaluation still reads.
+/// `dt < 2√2/ω_max`.
+///
+/// Where the backend runs a [`Chain`] (the serial stencil), the four stages
+/// go as one pass over the rows and the stage points and sums live for a few
+/// rows: the step streams the state once, as Euler's does. Elsewhere stages
+/// 2 and 3 write the next stage over their own where the backend evaluates
+/// in place, else into a second scratch state, so a stage never writes what
+/// its evaluation still reads.
 ///
 /// The weighted slope sums are folded into the output state as the stages
 /// go: with `vᵢ = v₀ + cᵢ dt aᵢ₋₁`, the position update
@@ -55,13 +61,7 @@ impl<T: Real> Integrator<T> for Rk4<T> {
                 let [xs, vs, xo, vo] = b.split([&xs, &vs, &xo, &vo]);
                 for c in 0..3 {
                     let (x0, v0) = (&comp(x0, c)[r.clone()], &comp(v0, c)[r.clone()]);
-                    let (xs, vs, xo, vo, a) = (&mut *xs[c], &mut *vs[c], &mut *xo[c], &mut *vo[c], a[c]);
-                    for i in 0..r.len() {
-                        xs[i] = x0[i] + half * v0[i];
-                        vs[i] = v0[i] + half * a[i];
-                        xo[i] = x0[i] + dt * v0[i] + dt2_6 * a[i];
-                        vo[i] = v0[i] + sixth * a[i];
-                    }
+                    rk_first(xs[c], vs[c], xo[c], vo[c], x0, v0, a[c], half, dt, dt2_6, sixth);
                 }
             });
         }
@@ -83,13 +83,7 @@ impl<T: Real> Integrator<T> for Rk4<T> {
                 let [xo, vo] = b.split([&xo, &vo]);
                 for c in 0..3 {
                     let (x0, v0) = (&comp(x0, c)[r.clone()], &comp(v0, c)[r.clone()]);
-                    let (xs, vs, xo, vo, a) = (&mut *xs[c], &mut *vs[c], &mut *xo[c], &mut *vo[c], a[c]);
-                    for i in 0..r.len() {
-                        xs[i] = x0[i] + step * vs[i];
-                        vs[i] = v0[i] + step * a[i];
-                        xo[i] += dt2_6 * a[i];
-                        vo[i] += third * a[i];
-                    }
+                    rk_stage_in_place(xs[c], vs[c], xo[c], vo[c], x0, v0, a[c], step, dt2_6, third);
                 }
             });
             if in_place {
@@ -103,13 +97,7 @@ impl<T: Real> Integrator<T> for Rk4<T> {
                 let [xt, vt, xo, vo] = b.split([&xto, &vto, &xo, &vo]);
                 for c in 0..3 {
                     let (x0, v0, vin) = (&comp(x0, c)[r.clone()], &comp(v0, c)[r.clone()], &comp(vin, c)[r.clone()]);
-                    let (xt, vt, xo, vo, a) = (&mut *xt[c], &mut *vt[c], &mut *xo[c], &mut *vo[c], a[c]);
-                    for i in 0..r.len() {
-                        xt[i] = x0[i] + step * vin[i];
-                        vt[i] = v0[i] + step * a[i];
-                        xo[i] += dt2_6 * a[i];
-                        vo[i] += third * a[i];
-                    }
+                    rk_stage(xt[c], vt[c], xo[c], vo[c], x0, v0, vin, a[c], step, dt2_6, third);
                 }
             });
             active.hold_fixed(x0, xt);
@@ -124,10 +112,7 @@ impl<T: Real> Integrator<T> for Rk4<T> {
             let r = b.range();
             let [xo, vo] = b.split([&xo, &vo]);
             for c in 0..3 {
-                let (vo, a) = (&mut *vo[c], a[c]);
-                for i in 0..r.len() {
-                    vo[i] += sixth * a[i];
-                }
+                add_scaled(vo[c], sixth, a[c]);
             }
             let tests = fin.apply(r, xo, vo);
             b.add_contact_tests(tests);
@@ -157,39 +142,21 @@ impl<T: Real> Integrator<T> for Rk4<T> {
                 // Stage 1: the stage-2 point, and the sums begun.
                 (None, Some([xs, vs])) => {
                     for c in 0..3 {
-                        let (x0, v0, a) = (&*x[c], &*v[c], a[c]);
-                        let (xs, vs, xo, vo) = (&mut *xs[c], &mut *vs[c], &mut *xo[c], &mut *vo[c]);
-                        for i in 0..a.len() {
-                            xs[i] = x0[i] + half * v0[i];
-                            vs[i] = v0[i] + half * a[i];
-                            xo[i] = x0[i] + dt * v0[i] + dt2_6 * a[i];
-                            vo[i] = v0[i] + sixth * a[i];
-                        }
+                        rk_first(xs[c], vs[c], xo[c], vo[c], x[c], v[c], a[c], half, dt, dt2_6, sixth);
                     }
                 }
                 // Stages 2 and 3: the next point, and the sums.
                 (Some([_, v_at]), Some([xs, vs])) => {
                     let step = if stage == 1 { half } else { dt };
                     for c in 0..3 {
-                        let (x0, v0, v_at, a) = (&*x[c], &*v[c], v_at[c], a[c]);
-                        let (xs, vs, xo, vo) = (&mut *xs[c], &mut *vs[c], &mut *xo[c], &mut *vo[c]);
-                        for i in 0..a.len() {
-                            xs[i] = x0[i] + step * v_at[i];
-                            vs[i] = v0[i] + step * a[i];
-                            xo[i] += dt2_6 * a[i];
-                            vo[i] += third * a[i];
-                        }
+                        rk_stage(xs[c], vs[c], xo[c], vo[c], x[c], v[c], v_at[c], a[c], step, dt2_6, third);
                     }
                 }
                 // Stage 4: the velocity sum completed, over the state, then the finishing step.
                 (Some(_), None) => {
                     for c in 0..3 {
-                        let (xo, vo, a) = (&*xo[c], &*vo[c], a[c]);
-                        let (x, v) = (&mut *x[c], &mut *v[c]);
-                        for i in 0..a.len() {
-                            x[i] = xo[i];
-                            v[i] = vo[i] + sixth * a[i];
-                        }
+                        x[c].copy_from_slice(xo[c]);
+                        axpy(v[c], vo[c], sixth, a[c]);
                     }
                     let tests = fin.apply(b.range(), x, v);
                     b.add_contact_tests(tests);
