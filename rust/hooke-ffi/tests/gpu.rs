@@ -252,10 +252,26 @@ fn gpu_reports_energy_touches_resets_and_blow_ups_as_serial_does() {
     let make = |backend| Simulation::new(config(ModelKind::Cloth, "12x12", Integrator::Verlet, backend)).unwrap();
     let (serial, gpu) = (make(Backend::Serial), make(Backend::Gpu));
     assert_eq!(gpu.dt(), serial.dt(), "the same auto step");
+    let rest = floats(&serial.positions_bytes());
+    // The energy's terms, not its total, set the tolerance: falling from rest
+    // the kinetic and gravitational terms cancel and the total sits near 0 J.
+    // Their size is the weight times the mean drop (144 nodes of 0.1 h² kg).
+    let weight = 144.0 * 0.1 / (11.0f64 * 11.0) * 9.81;
+    let terms = |b: &Simulation| {
+        let y = floats(&b.positions_bytes());
+        let drop = y.iter().zip(&rest).skip(1).step_by(3).map(|(p, q)| f64::from((p - q).abs())).sum::<f64>();
+        2.0 * weight * drop / 144.0
+    };
     let close = |what: &str, a: &Simulation, b: &Simulation| {
         let (ra, rb) = (a.step(0).unwrap(), b.step(0).unwrap());
         assert_eq!(ra.sim_time, rb.sim_time, "{what}");
-        assert!((ra.energy - rb.energy).abs() <= 1e-4 * rb.energy.abs(), "{what}: {} vs {} J", ra.energy, rb.energy);
+        let scale = rb.energy.abs() + terms(b);
+        assert!(
+            (ra.energy - rb.energy).abs() <= 1e-4 * scale,
+            "{what}: {} vs {} J (terms about {scale} J)",
+            ra.energy,
+            rb.energy
+        );
         let worst = floats(&a.positions_bytes())
             .iter()
             .zip(&floats(&b.positions_bytes()))
