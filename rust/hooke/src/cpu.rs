@@ -220,7 +220,7 @@ impl<T: Real> Backend<T> for Cpu<T> {
         chain: &Chain<T>,
     ) -> bool {
         let Springs::Grid(g) = &model.springs else { return false };
-        let split = self.exec.workers() > 1 && g.w * g.h >= self.min_parallel;
+        let split = crate::force::stencil::bands(&self.exec, g, self.min_parallel) > 1;
         if !self.chains || split || self.layout_for(model) != Ok(Layout::Stencil) {
             return false;
         }

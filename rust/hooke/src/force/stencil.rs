@@ -90,14 +90,28 @@ impl<T: Real> Held<T> {
     }
 }
 
-/// A stage's positions and velocities as the kernels read them: the whole
-/// grid, or a ring of rows (row `j` at slot `j % ring`).
-pub(super) struct Source<'a, T> {
-    pub x: &'a Vec3s<T>,
-    pub v: &'a Vec3s<T>,
+/// Where each row of a field starts: the whole grid (row `j` at `j w`), or a
+/// ring of rows (row `j` at slot `j % ring`).
+#[derive(Clone, Copy)]
+pub(super) struct RowIndex {
     w: usize,
     /// Rows in the ring; 0 for the whole grid.
     ring: usize,
+}
+
+impl RowIndex {
+    /// Where row `j` starts.
+    #[inline(always)]
+    pub(super) fn base(self, j: usize) -> usize {
+        if self.ring == 0 { j * self.w } else { j % self.ring * self.w }
+    }
+}
+
+/// A stage's positions and velocities as the kernels read them.
+pub(super) struct Source<'a, T> {
+    pub x: &'a Vec3s<T>,
+    pub v: &'a Vec3s<T>,
+    pub rows: RowIndex,
 }
 
 // Not derived: a derive would ask `T: Copy` of the referenced fields.
@@ -111,22 +125,17 @@ impl<T> Copy for Source<'_, T> {}
 
 impl<'a, T> Source<'a, T> {
     pub(super) fn grid(x: &'a Vec3s<T>, v: &'a Vec3s<T>, w: usize) -> Self {
-        Source { x, v, w, ring: 0 }
+        Source { x, v, rows: RowIndex { w, ring: 0 } }
     }
 
     fn in_ring(x: &'a Vec3s<T>, v: &'a Vec3s<T>, w: usize, ring: usize) -> Self {
-        Source { x, v, w, ring }
-    }
-
-    /// Rows in the ring; 0 for the whole grid.
-    pub(super) fn ring_rows(&self) -> usize {
-        self.ring
+        Source { x, v, rows: RowIndex { w, ring } }
     }
 
     /// Where row `j` starts in `x` and `v`.
     #[inline(always)]
     pub(super) fn base(&self, j: usize) -> usize {
-        if self.ring == 0 { j * self.w } else { j % self.ring * self.w }
+        self.rows.base(j)
     }
 }
 
@@ -325,10 +334,10 @@ impl<T: Real> Stencil<T> {
                                 stage: s,
                                 x: xs,
                                 v: vs,
-                                at: done.last().map(|[px, pv]| [part(px, here.clone()), part(pv, here.clone())]),
+                                at: done.last().map(|[px, pv]| [row(px, 0, here.clone()), row(pv, 0, here.clone())]),
                                 next,
                                 carried,
-                                a: part(acc, a..a + len),
+                                a: row(acc, 0, a..a + len),
                             },
                         );
                         t.work.nodes_integrated += len as u64;
@@ -357,8 +366,7 @@ impl<T: Real> Stencil<T> {
         min_parallel: usize,
         in_place: bool,
     ) {
-        let n = g.w * g.h;
-        let bands = if n < min_parallel { 1 } else { (exec.workers() * BANDS_PER_WORKER).min(g.h) };
+        let bands = bands(exec, g, min_parallel);
         while self.scratch.len() < bands {
             self.scratch.push(Mutex::default());
         }
@@ -418,6 +426,11 @@ impl<T: Real> Stencil<T> {
             tally.add(&t);
         }
     }
+}
+
+/// Bands a grid is split into: one below `min_parallel` nodes, else a few per worker.
+pub(crate) fn bands<T>(exec: &Exec, g: &GridSprings<T>, min_parallel: usize) -> usize {
+    if g.w * g.h < min_parallel { 1 } else { (exec.workers() * BANDS_PER_WORKER).min(g.h) }
 }
 
 /// One band's work: what it reads, which rows, and whom it hands finished blocks to.
@@ -524,11 +537,7 @@ fn hold_outside<T: Real>(
     }
 }
 
-/// Nodes `r` of a field.
-fn part<T>(f: &Vec3s<T>, r: Range<usize>) -> [&[T]; 3] {
-    [&f.x[r.clone()], &f.y[r.clone()], &f.z[r]]
-}
-
+/// Columns `cols` of the row starting at `base`.
 fn row<T>(f: &Vec3s<T>, base: usize, cols: Range<usize>) -> [&[T]; 3] {
     let r = base + cols.start..base + cols.end;
     [&f.x[r.clone()], &f.y[r.clone()], &f.z[r]]

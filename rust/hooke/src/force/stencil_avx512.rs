@@ -14,7 +14,7 @@ use std::arch::x86_64::*;
 use std::ops::Range;
 
 use super::Terms;
-use super::stencil::{Band, RowScratch, Source};
+use super::stencil::{Band, RowIndex, RowScratch, Source};
 use crate::backend::Tally;
 use crate::model::{GridSprings, SpringParams};
 use crate::{Model, Real, Vec3s};
@@ -94,8 +94,8 @@ fn mask_below(i0: usize, shift: usize, limit: usize) -> __mmask16 {
 struct Grid<'a> {
     w: usize,
     h: usize,
-    /// Rows of the ring `x` and `v` hold (row `j` at slot `j % ring`); 0: the whole grid.
-    ring: usize,
+    /// Where each row starts in `x` and `v`.
+    rows: RowIndex,
     x: [&'a [f32]; 3],
     v: [&'a [f32]; 3],
     inv_m: &'a [f32],
@@ -106,12 +106,6 @@ struct Grid<'a> {
 }
 
 impl Grid<'_> {
-    /// Where row `j` starts in `x` and `v`.
-    #[inline(always)]
-    fn base(&self, j: usize) -> usize {
-        if self.ring == 0 { j * self.w } else { j % self.ring * self.w }
-    }
-
     /// 16 nodes of the row at `base` from column `i`, masked (masked lanes
     /// read nothing; velocities only with `DAMP`).
     #[inline]
@@ -170,7 +164,7 @@ fn row<const DAMP: bool, const BEND: bool, const GRAV: bool>(
     let below1 = j + 1 < h;
     let below2 = j + 2 < h;
     let zero = _mm512_setzero_ps();
-    let (b0, b1, b2) = (gr.base(j), gr.base(j + 1), gr.base(j + 2));
+    let (b0, b1, b2) = (gr.rows.base(j), gr.rows.base(j + 1), gr.rows.base(j + 2));
     let (mut h_prev, mut bh_prev, mut a_prev) = ([zero; 3], [zero; 3], [zero; 3]);
     let mut i0 = 0;
     while i0 < w {
@@ -333,7 +327,7 @@ impl<'a> Grid<'a> {
         Grid {
             w: g.w,
             h: g.h,
-            ring: src.ring_rows(),
+            rows: src.rows,
             x: [f32s(&x.x), f32s(&x.y), f32s(&x.z)],
             v: [f32s(&v.x), f32s(&v.y), f32s(&v.z)],
             inv_m: f32s(&model.node_inv_mass),

@@ -22,7 +22,7 @@ use std::arch::aarch64::*;
 use std::ops::Range;
 
 use super::Terms;
-use super::stencil::{Band, RowScratch, Source};
+use super::stencil::{Band, RowIndex, RowScratch, Source};
 use crate::backend::Tally;
 use crate::model::{GridSprings, SpringParams};
 use crate::{Model, Real, Vec3s};
@@ -142,8 +142,8 @@ unsafe fn st<const FULL: bool>(p: *mut f32, n: usize, f: float32x4_t) {
 struct Grid<'a> {
     w: usize,
     h: usize,
-    /// Rows of the ring `x` and `v` hold (row `j` at slot `j % ring`); 0: the whole grid.
-    ring: usize,
+    /// Where each row starts in `x` and `v`.
+    rows: RowIndex,
     x: [&'a [f32]; 3],
     v: [&'a [f32]; 3],
     inv_m: &'a [f32],
@@ -203,7 +203,7 @@ impl Streams {
                 return [std::ptr::null(); 6];
             }
             let all = [gr.x[0], gr.x[1], gr.x[2], gr.v[0], gr.v[1], gr.v[2]];
-            let base = if gr.ring == 0 { k * w } else { k % gr.ring * w };
+            let base = gr.rows.base(k);
             all.map(|c| c[base..base + w].as_ptr())
         };
         let wr = |b: &mut Vec3s<f32>, len: usize| -> [*mut f32; 3] {
@@ -468,7 +468,7 @@ impl<'a> Grid<'a> {
         Grid {
             w: g.w,
             h: g.h,
-            ring: src.ring_rows(),
+            rows: src.rows,
             x: [f32s(&x.x), f32s(&x.y), f32s(&x.z)],
             v: [f32s(&v.x), f32s(&v.y), f32s(&v.z)],
             inv_m: f32s(&model.node_inv_mass),
